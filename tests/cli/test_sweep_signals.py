@@ -31,6 +31,16 @@ def _session(sid: int) -> list[int]:
     return out
 
 
+def _ignores_sigint(pid: int) -> bool:
+    """Process ``pid`` ignores SIGINT (bit 2 of /proc/PID/status SigIgn); False once gone."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return False
+    mask = next((line.split()[1] for line in status.splitlines() if line.startswith("SigIgn:")), "0")
+    return bool(int(mask, 16) & (1 << (signal.SIGINT - 1)))
+
+
 def _wait(predicate, timeout: float) -> bool:
     end = time.monotonic() + timeout
     while time.monotonic() < end:
@@ -42,12 +52,17 @@ def _wait(predicate, timeout: float) -> bool:
 
 @pytest.fixture()
 def sweep():
-    """A running sweep in its own session, once its workers have started; killed after."""
+    """A running sweep in its own session, once its workers have started (each past its
+    initializer, which leaves Ctrl-C to the parent: for the few milliseconds before it, a new
+    worker still has Python's own handler); killed after."""
     proc = subprocess.Popen(SWEEP, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             text=True, start_new_session=True)
     try:
         # the CLI, the forkserver, the resource tracker and two workers
-        assert _wait(lambda: len(_session(proc.pid)) >= 5, timeout=60), _session(proc.pid)
+        def started() -> bool:
+            others = [p for p in _session(proc.pid) if p != proc.pid]
+            return len(others) >= 4 and all(_ignores_sigint(p) for p in others)
+        assert _wait(started, timeout=60), _session(proc.pid)
         yield proc
     finally:
         for pid in _session(proc.pid):
