@@ -1,8 +1,9 @@
 """The editing session driven headlessly with Textual's pilot: keystrokes in, file and figures out."""
 from __future__ import annotations
-import re
 
 import math
+import re
+import threading
 import time
 
 import numpy as np
@@ -140,9 +141,10 @@ async def test_live_figures_follow_edits_and_match_a_fresh_analysis_of_the_saved
 
 async def test_typing_goes_on_while_the_wing_re_solves(wing_file, monkeypatch):
     real = tui.solve_for_display
+    edited = threading.Event()
 
-    def slow(wing):
-        time.sleep(0.6)
+    def slow(wing):          # the solve ends only once the edits are typed, however slow they are
+        edited.wait(timeout=60)
         return real(wing)
 
     monkeypatch.setattr(tui, "solve_for_display", slow)
@@ -155,6 +157,7 @@ async def test_typing_goes_on_while_the_wing_re_solves(wing_file, monkeypatch):
         assert app.solving                                              # edits done meanwhile
         assert angles(app.doc.wing.segments[0].section.top) == [10, 20, -45]
         assert "re-solving" in shown(app, "#results")
+        edited.set()
         await settle(pilot, app)
         assert "re-solving" not in shown(app, "#results")
 
