@@ -502,3 +502,101 @@ def _convergence_plot(result, path) -> Figure:
     _save(fig, path)
     return fig
 
+
+
+# ----------------------------------------------------------------------------- tolerance and robustness
+
+TOLERANCE_CMAP = "RdBu"
+"""The tolerance heat map's diverging colour map: red where a lost ply lowers min(V_d, V_f),
+blue where it raises it, white at no change."""
+
+
+def tolerance_plot(m, path: str | os.PathLike) -> Figure:
+    """Write the heat maps of a damage-tolerance map (:class:`~solver.studies.tolerance.
+    ToleranceMap`) to ``path``: one panel per laminate, element across and ply down (ply 1,
+    the outermost, on top), coloured by the change of min(V_d, V_f) [%] on a diverging map
+    centred on zero (one scale for every panel); the worst site is circled. Returns the
+    figure."""
+    with rc_context(_STYLE):
+        return _tolerance_plot(m, path)
+
+
+def _tolerance_plot(m, path) -> Figure:
+    from matplotlib.colors import CenteredNorm
+
+    skins = m.skins
+    grids = [m.grid(s) for s in skins]
+    change = [-100.0 * g for _, g in grids]
+    half = max(float(np.nanmax(np.abs(np.concatenate([c.ravel() for c in change])))), 1e-9)
+    norm = CenteredNorm(0.0, half)
+    fig = _figure(1.2 + 3.6 * len(skins) if len(skins) > 1 else 5.0)
+    axes = fig.subplots(len(skins), 1, squeeze=False)[:, 0]
+    worst = m.worst(1)[0].site
+    images = []
+    for ax, skin, (elements, _), c in zip(axes, skins, grids, change):
+        images.append(ax.imshow(np.ma.masked_invalid(c.T), cmap=TOLERANCE_CMAP, norm=norm,
+                                aspect="auto", interpolation="nearest"))
+        ax.set_xticks(range(len(elements)), [str(e) for e in elements])
+        plies = c.shape[1]
+        ax.set_yticks(range(plies), [str(p) for p in range(1, plies + 1)])
+        if len(elements) > 30:
+            ax.xaxis.set_major_locator(MaxNLocator(15, integer=True))
+        if plies > 20:
+            ax.yaxis.set_major_locator(MaxNLocator(12, integer=True))
+        ax.set_xlabel("element")
+        name = f"{skin} cover" if skin in ("top", "bottom") else f"web {skin[3:]}"
+        ax.set_ylabel(f"{name}: ply")
+        if worst.skin == skin:
+            ax.plot(elements.index(worst.element), worst.ply - 1, marker="o", ms=14, mfc="none",
+                    mec="black", mew=1.6, ls="none", label=f"worst: {worst}")
+            ax.legend(loc="lower right", fontsize=9, framealpha=0.9)
+    bar = fig.colorbar(images[0], ax=list(axes), shrink=0.9)
+    bar.set_label("change of min(V_d, V_f) (%)")
+    axes[0].set_title(f"{plot_text(m.wing_name)} — damage tolerance, each ply {m.fraction:.0%} "
+                      f"lost (intact {m.intact_speed_m_s:.1f} m/s)")
+    _save(fig, path)
+    return fig
+
+
+def robust_plot(r, path: str | os.PathLike, below: tuple[float, ...] = ()) -> Figure:
+    """Write the histograms of a Monte Carlo (:class:`~solver.studies.robust.Robustness`) to
+    ``path``: V_d and V_f side by side, the nominal speed and the 5 % / 95 % quantiles marked,
+    the ``below`` speeds as dashed lines; samples with none in range are counted in the
+    title. Returns the figure."""
+    with rc_context(_STYLE):
+        return _robust_plot(r, path, below)
+
+
+def _robust_plot(r, path, below) -> Figure:
+    fig = _figure(4.8)
+    axes = fig.subplots(1, 2)
+    for ax, label, d, nominal, colour in (
+            (axes[0], "divergence speed", r.divergence, r.nominal.divergence_speed_m_s, _DIV_COLOUR),
+            (axes[1], "flutter speed", r.flutter, r.nominal.flutter_speed_m_s, _FLUTTER_COLOUR)):
+        v = d.speeds[np.isfinite(d.speeds)]
+        if v.size:
+            ax.hist(v, bins=min(40, max(5, int(np.sqrt(v.size)))), color=colour, alpha=0.75)
+        else:
+            ax.text(0.5, 0.5, f"none below {r.top_m_s:g} m/s", transform=ax.transAxes,
+                    ha="center", color=colour)
+        if nominal is not None:
+            ax.axvline(nominal, color="black", lw=1.6, label=f"nominal {nominal:.1f} m/s")
+        for q, ls in ((0.05, ":"), (0.95, ":")):
+            x = d.quantile(q)
+            if x is not None:
+                ax.axvline(x, color="#555555", ls=ls, lw=1.3, label=f"{q:.0%} quantile {x:.1f} m/s")
+        for s in below:
+            ax.axvline(s, color="#c47a00", ls="--", lw=1.3, label=f"P(< {s:g} m/s) = {d.below(s):.3f}")
+        beyond = f", {d.beyond_range} beyond {r.top_m_s:g} m/s" if d.beyond_range else ""
+        ax.set_title(f"{label} ({len(d.speeds)} samples{beyond})")
+        ax.set_xlabel("speed (m/s)")
+        ax.set_ylabel("samples")
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper left", fontsize=8, frameon=False)
+    s = r.scatter
+    thick = f", thickness σ {s.thickness_sigma:g} (log)" if s.thickness_sigma else ""
+    fig.suptitle(f"{plot_text(r.wing_name)} — ply misalignment σ {math.degrees(s.angle_sigma):g}°"
+                 f"{thick}, seed {s.seed}")
+    _save(fig, path)
+    return fig

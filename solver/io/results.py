@@ -9,7 +9,9 @@ import numpy as np
 
 from solver.analysis import Analysis, MatchedPoint
 from solver.stability import validity
-from solver.studies.study import StudyResult
+from solver.studies.robust import QUANTILES, Distribution, Robustness
+from solver.studies.study import StudyPoint, StudyResult
+from solver.studies.tolerance import ToleranceMap, critical
 
 ANALYSIS_UNITS = {
     "frequency_hz": "Hz", "frequency_rad_s": "rad/s", "speed_m_s": "m/s",
@@ -128,3 +130,57 @@ def study_json(result: StudyResult) -> dict:
              "flutter_mach": "1", "flutter_hump": "", "mode_switch": "", "near_neutral": "",
              "margin": "1", "margin_mode": "", "margin_speed_m_s": "m/s"}
     return {"points": points, "units": units}
+
+
+def _point_json(p: StudyPoint) -> dict:
+    """What the tolerance map and the Monte Carlo give of each analysis: speeds (None: none
+    in range), the flutter mode and hump flag, and the damping margin."""
+    return {"divergence_speed_m_s": p.divergence_speed_m_s,
+            "flutter_speed_m_s": p.flutter_speed_m_s, "critical": critical(p),
+            "flutter_mode": p.flutter_mode, "flutter_hump": p.flutter_hump, "margin": p.margin,
+            "no_stiffness": p.no_stiffness}
+
+
+_POINT_UNITS = {"divergence_speed_m_s": "m/s", "flutter_speed_m_s": "m/s", "critical": "",
+                "flutter_mode": "", "flutter_hump": "", "margin": "1", "no_stiffness": ""}
+
+
+def tolerance_json(m: ToleranceMap) -> dict:
+    """``wingviz tolerance --json``: the ``intact`` wing and one entry per site (element, ply
+    1-based, in site order, with its ``rank``, 1 = worst), ``loss`` the fraction of
+    min(V_d, V_f) lost against intact (negative: gained)."""
+    rank = {r.site: i + 1 for i, r in enumerate(m.ranked())}
+    sites = [{"element": r.site.element, "skin": r.site.skin, "ply": r.site.ply,
+              "fraction": m.fraction, **_point_json(r.point), "speed_m_s": r.speed_m_s,
+              "loss": r.loss, "rank": rank[r.site]} for r in m.sites]
+    return {"intact": {**_point_json(m.intact), "speed_m_s": m.intact_speed_m_s},
+            "fraction": m.fraction, "max_speed_m_s": m.top_m_s, "sites": sites,
+            "units": {**_POINT_UNITS, "element": "", "skin": "", "ply": "", "fraction": "1",
+                      "speed_m_s": "m/s", "loss": "1", "rank": "", "max_speed_m_s": "m/s"}}
+
+
+def _distribution_json(d: Distribution, quantiles, below) -> dict:
+    return {"mean": d.mean, "std": d.std, "standard_error": d.standard_error,
+            "beyond_range": d.beyond_range,
+            "quantiles": {f"{q:g}": d.quantile(q) for q in quantiles},
+            "below": {f"{v:g}": d.below(v) for v in below}}
+
+
+def robust_json(r: Robustness, quantiles=QUANTILES, below=()) -> dict:
+    """``wingviz robust --json``: the ``nominal`` wing, the scatter, per speed (divergence,
+    flutter and the critical min of both) its statistics — quantiles (None: beyond the range)
+    and the probability of falling below each ``below`` speed [m/s] — and every sample
+    (numbered from 1)."""
+    s = r.scatter
+    stats = {key: _distribution_json(d, quantiles, below) for key, d in
+             (("divergence_speed_m_s", r.divergence), ("flutter_speed_m_s", r.flutter),
+              ("critical_speed_m_s", r.critical))}
+    samples = [{"sample": i + 1, **_point_json(p)} for i, p in enumerate(r.points)]
+    return {"nominal": _point_json(r.nominal), "angle_sigma_deg": round(float(np.degrees(s.angle_sigma)), 9),
+            "thickness_sigma": s.thickness_sigma, "seed": s.seed, "samples_count": len(samples),
+            "max_speed_m_s": r.top_m_s, "statistics": stats, "samples": samples,
+            "units": {**_POINT_UNITS, "angle_sigma_deg": "deg", "thickness_sigma": "1",
+                      "seed": "", "samples_count": "", "max_speed_m_s": "m/s",
+                      "critical_speed_m_s": "m/s", "mean": "m/s", "std": "m/s",
+                      "standard_error": "m/s", "beyond_range": "", "quantiles": "m/s",
+                      "below": "1 (probability; keys in m/s)", "sample": ""}}

@@ -119,7 +119,8 @@ class StudyPoint:
     at a higher speed); the closest approach to instability of any branch below the flutter
     speed (``margin``: how far its least-stable damping is below the neutral level, with its
     mode and speed [m/s]; None when no branch has one) and ``near_neutral`` (it is within
-    NEAR_NEUTRAL); the speed of sound [m/s] that gives the Mach numbers."""
+    NEAR_NEUTRAL); the speed of sound [m/s] that gives the Mach numbers; ``no_stiffness``:
+    the wing cannot resist some motion (no modes, no speeds: every ply of an element lost)."""
 
     value: float
     divergence_speed_m_s: float | None
@@ -133,6 +134,7 @@ class StudyPoint:
     margin_speed_m_s: float | None = None
     near_neutral: bool = False
     speed_of_sound_m_s: float | None = None
+    no_stiffness: bool = False
 
     @classmethod
     def of(cls, value: float, a: Analysis) -> StudyPoint:
@@ -143,7 +145,8 @@ class StudyPoint:
                    None if f is None else f.mode, a.notes, None if f is None else f.hump,
                    None if m is None else m.distance(a.neutral_damping),
                    None if m is None else m.mode, None if m is None else m.speed_m_s,
-                   any(n.topic == "margin" for n in a.notes), a.speed_of_sound_m_s)
+                   any(n.topic == "margin" for n in a.notes), a.speed_of_sound_m_s,
+                   a.modes is None)
 
     def mach(self, speed_m_s: float | None) -> float | None:
         """The Mach number of ``speed_m_s`` (None if either is unknown)."""

@@ -4,7 +4,7 @@ One module per group of commands; :mod:`wingviz.cli.common` holds what they shar
 """
 from __future__ import annotations
 
-from wingviz.cli import analyze, cache, edit, optimize, study, view  # noqa: F401  (they add their commands)
+from wingviz.cli import analyze, cache, edit, optimize, robust, study, tolerance, view  # noqa: F401  (they add their commands)
 from wingviz.cli.common import app, print_warnings, refuse
 
 __all__ = ["app", "main"]

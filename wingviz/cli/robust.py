@@ -1,0 +1,162 @@
+"""``wingviz robust``: Monte Carlo of ply misalignment (and thickness scatter), the
+distributions of V_d and V_f (:mod:`solver.studies.robust`)."""
+from __future__ import annotations
+
+import typer
+
+from wingviz.cli.common import command, load_wing, plot_path, refuse, say, wing_path
+from wingviz.cli.running import csv_cell, csv_folder, executor_for, with_progress
+
+CSV_COLUMNS = ("sample", "divergence_speed_m_s", "flutter_speed_m_s", "critical", "flutter_mode",
+               "flutter_hump", "margin", "no_stiffness")
+
+
+def _speeds(text: str | None, option: str) -> tuple[float, ...]:
+    """``--below 240,250`` -> the speeds [m/s] (positive, finite)."""
+    import math
+
+    if not text:
+        return ()
+    out = []
+    for part in text.split(","):
+        try:
+            v = float(part)
+        except ValueError:
+            refuse(f"{option}: expected speeds in m/s separated by commas, not {part.strip()!r}")
+        if not (math.isfinite(v) and v > 0):
+            refuse(f"{option}: a speed must be positive and finite, not {part.strip()}")
+        out.append(v)
+    return tuple(out)
+
+
+def robust_table(r, below: tuple[float, ...] = ()):
+    """A rich table of the Monte Carlo's statistics: per speed (V_d, V_f, min of both) its
+    nominal value, mean ± standard error, standard deviation, quantiles, the samples beyond the
+    range, and P(V < each ``below`` speed)."""
+    import math
+
+    from rich import box
+    from rich.table import Table
+    from rich.text import Text
+
+    from solver.studies.robust import QUANTILES
+    from wingviz.text import plain
+
+    s = r.scatter
+    thick = f", thickness σ {s.thickness_sigma:g}" if s.thickness_sigma else ""
+    t = Table(title=Text(f"{plain(r.wing_name, cut=True)}: {len(r.points)} samples, ply "
+                         f"misalignment σ {math.degrees(s.angle_sigma):g}°{thick}, seed {s.seed}"),
+              title_style="bold", box=box.SIMPLE_HEAD, pad_edge=False)
+    t.add_column("m/s", justify="left", no_wrap=True)
+    for label in ("V_d", "V_f", "min(V_d, V_f)"):
+        t.add_column(label, justify="right", no_wrap=True)
+
+    def fmt(v, spec=".2f"):
+        return "[dim]beyond[/dim]" if v is None else format(v, spec)
+
+    nominal = r.nominal
+    n_min = min((v for v in (nominal.divergence_speed_m_s, nominal.flutter_speed_m_s)
+                 if v is not None), default=None)
+    dists = (r.divergence, r.flutter, r.critical)
+    t.add_row("nominal", fmt(nominal.divergence_speed_m_s), fmt(nominal.flutter_speed_m_s),
+              fmt(n_min))
+    t.add_row("mean ± s.e.", *[fmt(d.mean) + ("" if d.standard_error is None else
+                                              f" ± {d.standard_error:.2f}") for d in dists])
+    t.add_row("std", *[fmt(d.std) for d in dists])
+    for q in QUANTILES:
+        t.add_row(f"{q:.0%} quantile", *[fmt(d.quantile(q)) for d in dists])
+    t.add_row("beyond range", *[str(d.beyond_range) for d in dists])
+    for v in below:
+        t.add_row(f"P(V < {v:g})", *[f"{d.below(v):.4f}" for d in dists])
+    t.caption = (f"beyond: no speed below {r.top_m_s:g} m/s · s.e.: standard error of the mean "
+                 "(std/√N)")
+    return t
+
+
+def _write_csv(r, path: str) -> None:
+    import csv
+
+    from solver.io.results import robust_json
+
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(CSV_COLUMNS)
+        for row in robust_json(r)["samples"]:
+            writer.writerow([csv_cell(row[c]) for c in CSV_COLUMNS])
+
+
+@command()
+def robust(
+    wing: str = typer.Argument(..., metavar="WING",
+                               help="Wing file (TOML), or a sample name such as builtup_fsw."),
+    angle_sigma: float = typer.Option(..., "--angle-sigma", metavar="DEG",
+                                      help="Standard deviation of each ply's misalignment (deg)."),
+    samples: int = typer.Option(200, "--samples", metavar="N", help="Monte Carlo samples."),
+    seed: int = typer.Option(0, "--seed", metavar="S",
+                             help="Seed of the draws (the same seed gives the same samples)."),
+    thickness_sigma: float = typer.Option(0.0, "--thickness-sigma", metavar="S",
+                                          help="Log-normal scatter of each ply's thickness "
+                                               "(about its coefficient of variation; 0: none)."),
+    below: str = typer.Option(None, "--below", metavar="SPEEDS",
+                              help="Report P(V < speed) for these speeds (m/s), e.g. 240,250."),
+    as_json: bool = typer.Option(False, "--json", help="Print the statistics and samples as JSON."),
+    csv_path: str = typer.Option(None, "--csv", help="Also write every sample to this CSV file."),
+    plot: str = typer.Option(None, "--plot",
+                             help="Also draw the histograms of V_d and V_f (.png, .svg or .pdf)."),
+    workers: int = typer.Option(None, "--workers",
+                                help="Processes to use (default: every CPU for 16 samples or more)."),
+) -> None:
+    """Monte Carlo robustness: V_d and V_f under random ply misalignment (and thickness scatter)."""
+    import json
+    import math
+
+    from solver.io.results import robust_json
+    from solver.rules import ModelError
+    from solver.studies.robust import MAX_SAMPLES, MAX_THICKNESS_SIGMA, PlyScatter, robustness
+    from wingviz.text import markup
+
+    if not (math.isfinite(angle_sigma) and angle_sigma >= 0):
+        refuse(f"--angle-sigma: must be a finite angle >= 0 deg, not {angle_sigma:g}")
+    if not (math.isfinite(thickness_sigma) and 0 <= thickness_sigma <= MAX_THICKNESS_SIGMA):
+        refuse(f"--thickness-sigma: must be between 0 and {MAX_THICKNESS_SIGMA:g}, "
+               f"not {thickness_sigma:g}")
+    if not 1 <= samples <= MAX_SAMPLES:
+        refuse(f"--samples: must be between 1 and {MAX_SAMPLES}, not {samples}")
+    if seed < 0:
+        refuse(f"--seed: must be >= 0, not {seed}")
+    speeds = _speeds(below, "--below")
+    plot_path(plot)
+    csv_folder(csv_path)
+    path = wing_path(wing)
+    model = load_wing(path)
+    scatter = PlyScatter(math.radians(angle_sigma), thickness_sigma, seed)
+    try:
+        scatter.wing_at(model, 0)
+    except ModelError as err:
+        refuse(f"{path}: {err}")
+    executor = executor_for(workers, samples)
+    r = with_progress("robust", f"{markup(model.name)}: samples", samples,
+                      lambda progress: robustness(model, scatter, samples, executor=executor,
+                                                  progress=progress))
+    out = []
+    try:
+        if csv_path:
+            _write_csv(r, csv_path)
+            out.append(f"CSV written to {csv_path}")
+        if plot:
+            from wingviz.plots import robust_plot
+
+            robust_plot(r, plot, speeds)
+            out.append(f"plot written to {plot}")
+    except OSError as err:
+        refuse(f"cannot write {err.filename}: {err.strerror}")
+    if as_json:
+        typer.echo(json.dumps(robust_json(r, below=speeds), indent=2))
+        for line in out:
+            say(line, err=True)
+        return
+    from rich.console import Console
+
+    Console().print(robust_table(r, speeds))
+    for line in out:
+        say(line)

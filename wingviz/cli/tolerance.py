@@ -1,0 +1,142 @@
+"""``wingviz tolerance``: the damage-tolerance map (:mod:`solver.studies.tolerance`), every
+ply of the chosen covers and elements lost in turn, ranked worst first."""
+from __future__ import annotations
+
+import typer
+
+from wingviz.cli.common import command, int_list, load_wing, plot_path, refuse, say, wing_path
+from wingviz.cli.running import csv_cell, csv_folder, executor_for, with_progress
+
+CSV_COLUMNS = ("rank", "element", "skin", "ply", "fraction", "divergence_speed_m_s",
+               "flutter_speed_m_s", "critical", "flutter_mode", "flutter_hump", "margin", "loss")
+
+
+def tolerance_table(m, count: int | None = None):
+    """A rich table of the map's sites worst first (``count`` of them; None: all): V_d, V_f,
+    which is critical, the flutter mode, hump flag, damping margin, and the loss [%]."""
+    from rich import box
+    from rich.table import Table
+    from rich.text import Text
+
+    from wingviz.text import plain
+
+    ranked = m.ranked()
+    shown = ranked if count is None else ranked[:count]
+    t = Table(title=Text(f"{plain(m.wing_name, cut=True)}: damage tolerance, each ply "
+                         f"{m.fraction:.0%} lost"), title_style="bold", box=box.SIMPLE_HEAD,
+              pad_edge=False, collapse_padding=True)
+    for col in ("#", "elem", "skin", "ply", "V_d m/s", "V_f m/s", "crit", "mode", "hump",
+                "margin", "loss %"):
+        t.add_column(col, justify="left" if col in ("skin", "crit") else "right", no_wrap=True)
+    i = m.intact
+
+    def fmt(v, spec):
+        return "[dim]none[/dim]" if v is None else format(v, spec)
+
+    for n, r in enumerate(shown, 1):
+        p = r.point
+        t.add_row(str(n), str(r.site.element), r.site.skin, str(r.site.ply),
+                  fmt(p.divergence_speed_m_s, ".2f"), fmt(p.flutter_speed_m_s, ".2f"),
+                  {"divergence": "V_d", "flutter": "V_f"}.get(r.critical or "", "[dim]none[/dim]"),
+                  fmt(p.flutter_mode, "d"), "yes" if p.flutter_hump else "",
+                  fmt(p.margin, ".2g"), f"{100 * r.loss:.3f}",
+                  style="yellow" if p.near_neutral or p.flutter_hump else None)
+    t.caption = (f"intact: V_d {fmt(i.divergence_speed_m_s, '.2f')} m/s, V_f "
+                 f"{fmt(i.flutter_speed_m_s, '.2f')} m/s · {len(shown)} of {len(ranked)} sites · "
+                 f"loss: of min(V_d, V_f) against intact, none in range counted as "
+                 f"{m.top_m_s:g} m/s · margin: of the branch closest to instability below V_f")
+    return t
+
+
+def _write_csv(m, path: str) -> None:
+    import csv
+
+    from solver.io.results import tolerance_json
+
+    rows = sorted(tolerance_json(m)["sites"], key=lambda row: row["rank"])
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(CSV_COLUMNS)
+        for row in rows:
+            writer.writerow([csv_cell(row[c]) for c in CSV_COLUMNS])
+
+
+def parse_skins(text: str) -> tuple[str, ...]:
+    from solver.studies.tolerance import SKIN_GROUPS
+
+    names = tuple(s.strip() for s in text.split(",") if s.strip())
+    for s in names:
+        if s not in SKIN_GROUPS:
+            refuse(f"--skins: unknown skin {s!r}; choose from {', '.join(SKIN_GROUPS)}")
+    if not names:
+        refuse("--skins: name at least one of top, bottom, webs")
+    return names
+
+
+@command()
+def tolerance(
+    wing: str = typer.Argument(..., metavar="WING",
+                               help="Wing file (TOML), or a sample name such as builtup_fsw."),
+    fraction: float = typer.Option(1.0, "--fraction", metavar="F",
+                                   help="Fraction of each ply's stiffness lost, 0 < F <= 1."),
+    skins: str = typer.Option("top,bottom", "--skins",
+                              help="Laminates to map: top, bottom, webs (every web) or web1..web4."),
+    elements: str = typer.Option(None, "--elements", metavar="RANGE",
+                                 help="Elements to map, e.g. 1-3,6 (default: every element)."),
+    top: int = typer.Option(None, "--top", help="Show only the N worst sites in the table."),
+    as_json: bool = typer.Option(False, "--json", help="Print the map as JSON on stdout."),
+    csv_path: str = typer.Option(None, "--csv", help="Also write the ranked sites to this CSV file."),
+    plot: str = typer.Option(None, "--plot",
+                             help="Also draw a heat map per cover (.png, .svg or .pdf)."),
+    workers: int = typer.Option(None, "--workers",
+                                help="Processes to use (default: every CPU for 16 sites or more)."),
+) -> None:
+    """Damage-tolerance map: every ply of every chosen element and cover lost in turn, ranked."""
+    import json
+
+    from solver.io.results import tolerance_json
+    from solver.rules import ModelError
+    from solver.studies.tolerance import ply_sites, tolerance_map
+    from wingviz.text import markup
+
+    if not 0.0 < fraction <= 1.0:
+        refuse(f"--fraction: must be in (0, 1] (the fraction of a ply's stiffness lost), not {fraction:g}")
+    if top is not None and top < 1:
+        refuse(f"--top: must be at least 1, not {top}")
+    chosen_skins = parse_skins(skins)
+    chosen = None if elements is None else int_list(elements, "--elements")
+    plot_path(plot)
+    csv_folder(csv_path)
+    path = wing_path(wing)
+    model = load_wing(path)
+    try:
+        sites = ply_sites(model, chosen_skins, chosen)
+    except ModelError as err:
+        option = {"skins": "--skins"}.get(err.key.split("[")[0], "--elements")
+        refuse(f"{path}: {option}: {err.message}")
+    executor = executor_for(workers, len(sites))
+    m = with_progress("tolerance", f"{markup(model.name)}: ply sites", len(sites),
+                      lambda progress: tolerance_map(model, chosen_skins, chosen, fraction,
+                                                     executor=executor, progress=progress))
+    out = []
+    try:
+        if csv_path:
+            _write_csv(m, csv_path)
+            out.append(f"CSV written to {csv_path}")
+        if plot:
+            from wingviz.plots import tolerance_plot
+
+            tolerance_plot(m, plot)
+            out.append(f"plot written to {plot}")
+    except OSError as err:
+        refuse(f"cannot write {err.filename}: {err.strerror}")
+    if as_json:
+        typer.echo(json.dumps(tolerance_json(m), indent=2))
+        for line in out:
+            say(line, err=True)
+        return
+    from rich.console import Console
+
+    Console().print(tolerance_table(m, top))
+    for line in out:
+        say(line)
