@@ -102,6 +102,21 @@ def test_screenshot_size_no_legend_no_selection_and_colour_by(tmp_path):
     assert mask(corner, (253, 231, 37), tol=10, min_sat=0.5).sum() > 50    # and its high end
 
 
+def test_screenshot_paints_the_tolerance_map(tmp_path):
+    out = tmp_path / "tolerance.png"
+    r = _run("screenshot", "box_beam_ud", "--tolerance", "--out", str(out), "--size", "800x500")
+    assert r.returncode == 0, r.stderr
+    img = _png(out)
+    red = mask(img, (103, 0, 31), tol=25, min_sat=0.5).sum()   # RdBu_r's high end: the root
+    assert red > 200
+    assert "tolerance" in r.stdout or out.exists()
+    r = _run("screenshot", "goland", "--tolerance", "--out", str(tmp_path / "g.png"))
+    assert r.returncode == 2 and "no laminates" in r.stderr and "Traceback" not in r.stderr
+    r = _run("screenshot", "box_beam_ud", "--tolerance", "--colour-by", "EI_eq",
+             "--out", str(tmp_path / "g.png"))
+    assert r.returncode == 2 and "not with --colour-by EI_eq" in r.stderr
+
+
 def test_front_and_side_views_are_framed_tightly(tmp_path):
     for view in ("front", "side"):
         out = tmp_path / f"{view}.png"

@@ -125,3 +125,44 @@ def test_a_motion_states_what_its_amplitude_means(fsw):
     text = m.scale_text(0.1, fsw.span)
     assert text.startswith("amplitude 0.1: largest deflection 0.60 m (0.10 span), rotation ")
     assert m.scale_text(0.2, fsw.span).startswith("amplitude 0.2: largest deflection 1.20 m")
+
+
+def test_tolerance_colours_are_each_laminates_worst_ply_on_a_centred_scale(fsw):
+    from solver.studies.tolerance import tolerance_map
+
+    m = tolerance_map(fsw.wing, ("top", "bottom", "webs"), elements=[1, 2])
+    split = pieces(fsw.parts, by_element=True)
+    with pytest.raises(ValueError, match="not been computed"):
+        colours(fsw, "tolerance", split)
+    col, scale = colours(fsw, "tolerance", split, tolerance=m)
+    assert scale.lo == -scale.hi and scale.cmap == "RdBu_r" and scale.unit == "%"
+    worst = m.worst_by_laminate()
+    assert scale.hi == pytest.approx(max(abs(100 * r.loss) for r in worst.values()))
+    for p in split:
+        skin = {"top": "top", "bottom": "bottom"}.get(p.part.component)
+        if p.part.component == "web":
+            skin = "web" + p.part.name.rsplit("/", 1)[1]
+        r = worst.get((p.element + 1, skin)) if skin else None
+        assert col[p.name] == (NEUTRAL if r is None else scale.colour(100 * r.loss)), p.name
+    assert any(p.part.component == "web" and col[p.name] != NEUTRAL for p in split)
+    assert all(col[p.name] == NEUTRAL for p in split if p.element >= 2)   # not in the map
+    r, g, b = scale.colour(0.0)
+    assert min(r, g, b) > 235                                 # zero change is white
+    assert "tolerance" in choices(fsw.wing)
+
+
+def test_the_viewer_computes_the_tolerance_map_in_the_background():
+    import time
+
+    from wingviz.viewer.server import WingViewer
+
+    viewer = WingViewer(SAMPLES / "box_beam_ud.toml", port=0, watch=False, log=lambda _: None)
+    try:
+        viewer.set_colour_by("tolerance")
+        deadline = time.monotonic() + 120
+        while viewer.colour_scale is None and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert viewer.tolerance is not None and len(viewer.tolerance.sites) == 120
+        assert viewer.colour_scale.lo == -viewer.colour_scale.hi
+    finally:
+        viewer.stop()

@@ -73,6 +73,25 @@ def parse_skins(text: str) -> tuple[str, ...]:
     return names
 
 
+def compute_map(model, path, skins=("top", "bottom"), elements=None, fraction: float = 1.0,
+                workers: int | None = None):
+    """The tolerance map of ``model`` (read from ``path``) under a progress bar on ``workers``
+    (see :func:`~wingviz.cli.running.executor_for`); bad sites refused with their option."""
+    from solver.rules import ModelError
+    from solver.studies.tolerance import ply_sites, tolerance_map
+    from wingviz.text import markup
+
+    try:
+        sites = ply_sites(model, skins, elements)
+    except ModelError as err:
+        option = "--skins" if err.key.startswith("skins") else "--elements"
+        refuse(f"{path}: {option}: {err.message}")
+    executor = executor_for(workers, len(sites))
+    return with_progress("tolerance", f"{markup(model.name)}: ply sites", len(sites),
+                         lambda progress: tolerance_map(model, skins, elements, fraction,
+                                                        executor=executor, progress=progress))
+
+
 @command()
 def tolerance(
     wing: str = typer.Argument(..., metavar="WING",
@@ -95,9 +114,6 @@ def tolerance(
     import json
 
     from solver.io.results import tolerance_json
-    from solver.rules import ModelError
-    from solver.studies.tolerance import ply_sites, tolerance_map
-    from wingviz.text import markup
 
     if not 0.0 < fraction <= 1.0:
         refuse(f"--fraction: must be in (0, 1] (the fraction of a ply's stiffness lost), not {fraction:g}")
@@ -109,15 +125,7 @@ def tolerance(
     csv_folder(csv_path)
     path = wing_path(wing)
     model = load_wing(path)
-    try:
-        sites = ply_sites(model, chosen_skins, chosen)
-    except ModelError as err:
-        option = {"skins": "--skins"}.get(err.key.split("[")[0], "--elements")
-        refuse(f"{path}: {option}: {err.message}")
-    executor = executor_for(workers, len(sites))
-    m = with_progress("tolerance", f"{markup(model.name)}: ply sites", len(sites),
-                      lambda progress: tolerance_map(model, chosen_skins, chosen, fraction,
-                                                     executor=executor, progress=progress))
+    m = compute_map(model, path, chosen_skins, chosen, fraction, workers)
     out = []
     try:
         if csv_path:

@@ -18,6 +18,11 @@ def serve(
         None, "--allow-origin", metavar="ORIGIN",
         help="Also accept browsers at this origin, e.g. http://mybox.lan:8080 (repeatable); "
              "by default only loopback hosts and origins may connect."),
+    tolerance: bool = typer.Option(False, "--tolerance",
+                                   help="Compute the damage-tolerance map first and colour the "
+                                        "box by it (each laminate: the loss of its worst ply)."),
+    workers: int = typer.Option(None, "--workers",
+                                help="Processes for --tolerance (default: every CPU)."),
 ) -> None:
     """The 3-D browser viewer; re-solves and updates every browser when the file changes."""
     import time
@@ -34,9 +39,14 @@ def serve(
         except ValueError as err:
             refuse(f"--allow-origin: {err}")
     path = wing_path(wing)
-    load_wing(path)                     # refused with its warnings before the server starts
+    model = load_wing(path)             # refused with its warnings before the server starts
+    tmap = _tolerance_first(model, path, workers) if tolerance else None
     viewer = WingViewer(path, host=host, port=port, allow_origins=allow_origin,
                         log=lambda msg: say(msg, err=True))
+    if tmap is not None:
+        if viewer.solved.wing == model:  # the file did not change meanwhile
+            viewer.set_tolerance(tmap)
+        viewer.set_colour_by("tolerance")
     warning = exposure_warning(host, path, viewer.server.get_port())
     if warning:
         say(warning, err=True)
@@ -48,6 +58,21 @@ def serve(
         typer.echo("wingviz: stopping", err=True)
     finally:
         viewer.stop()
+
+
+def _tolerance_first(model, path, workers: int | None, aero: str | None = None):
+    """The damage-tolerance map of ``model`` (with the aerodynamic model ``aero`` the viewer
+    uses instead of the file's, if given) for ``--tolerance``; refused for a beam wing."""
+    from dataclasses import replace
+
+    from wingviz.cli.tolerance import compute_map
+    from wingviz.viewer.colouring import choices
+
+    if "tolerance" not in choices(model):
+        refuse(f"--tolerance: {model.name} has no laminates (beam sections): no plies to lose")
+    if aero is not None:
+        model = replace(model, aero=replace(model.aero, model=aero))
+    return compute_map(model, path, workers=workers)
 
 
 def _size(text: str | None) -> tuple[int, int] | None:
@@ -88,8 +113,13 @@ def screenshot(
                              help="Image size in pixels (default 1600x1000; front and side "
                                   "views are then cropped to the wing)."),
     colour_by: str = typer.Option("laminate", "--colour-by",
-                                  help="laminate, thickness, EI_eq, GJ_eq, damage or "
-                                       "'strain energy' (of the mode shown)."),
+                                  help="laminate, thickness, EI_eq, GJ_eq, damage, "
+                                       "'strain energy' (of the mode shown) or tolerance."),
+    tolerance: bool = typer.Option(False, "--tolerance",
+                                   help="Colour by the damage-tolerance map (as --colour-by "
+                                        "tolerance): each laminate the loss of its worst ply."),
+    workers: int = typer.Option(None, "--workers",
+                                help="Processes for the tolerance map (default: every CPU)."),
     no_legend: bool = typer.Option(False, "--no-legend", help="No legend or colour bar."),
     no_selection: bool = typer.Option(False, "--no-selection",
                                       help="No outline of the selected element."),
@@ -120,6 +150,10 @@ def screenshot(
         flutter = True
     if not 0.0 <= amplitude <= 1.0:
         refuse(f"--amplitude: must be 0..1 (a fraction of the span), not {amplitude:g}")
+    if tolerance:
+        if colour_by not in ("laminate", "tolerance"):
+            refuse(f"--tolerance colours by the tolerance map: not with --colour-by {colour_by}")
+        colour_by = "tolerance"
     if colour_by not in COLOUR_BY:
         refuse(f"--colour-by: must be one of {', '.join(COLOUR_BY)}, not {colour_by!r}")
     pixels = _size(size)
@@ -131,11 +165,13 @@ def screenshot(
     if cutaway and not any(s.section.kind == "box" for s in model.segments):
         refuse(f"--cutaway: {model.name} has no box top cover to hide (its sections are "
                f"{', '.join(sorted({s.section.kind for s in model.segments}))})")
+    tmap = _tolerance_first(model, path, workers, aero) if colour_by == "tolerance" else None
     try:
         written = render(path, out, mode=mode, flutter=flutter, divergence=divergence,
                          phase=phase, cutaway=cutaway, view=view, size=pixels,
                          amplitude=amplitude, legend=not no_legend, selection=not no_selection,
-                         colour_by=colour_by, aids=not no_aids, aero=shown, model=aero)
+                         colour_by=colour_by, aids=not no_aids, aero=shown, model=aero,
+                         tolerance=tmap)
     except ValueError as err:
         if type(err) is not ValueError:   # WingFileError: reported by main()
             raise

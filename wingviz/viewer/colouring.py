@@ -4,8 +4,10 @@
 and stringers theirs, damage blended towards red; :mod:`wingviz.viewer.geometry`), or per
 element the wall ``thickness`` [mm] (covers, plates, webs), ``EI_eq`` and ``GJ_eq`` [N·m²]
 (the element's midpoint section), ``damage`` (the stiffness a cover has lost, thickness-
-weighted over its plies [%]) or ``strain energy`` (the share of a mode's strain energy per
-metre of span [%/m]). A quantity needs the scene cut into one piece per part and element
+weighted over its plies [%]), ``strain energy`` (the share of a mode's strain energy per
+metre of span [%/m]) or ``tolerance`` (the damage-tolerance map,
+:mod:`solver.studies.tolerance`: each cover, plate or web of each element takes the loss of
+min(V_d, V_f) [%] of its worst ply, on a diverging scale centred on zero). A quantity needs the scene cut into one piece per part and element
 (:func:`pieces`); :func:`colours` gives each piece its colour and the :class:`Scale`, which
 :func:`colour_bar_html` and the screenshots draw as a compact colour bar. The laminate
 colouring keeps one piece per part and a legend that groups laminates by their stacking
@@ -26,7 +28,7 @@ from wingviz.viewer.geometry import COLORS, Part
 __all__ = ["COLOUR_BY", "NEUTRAL", "Scale", "Piece", "choices", "pieces", "colours",
            "legend_rows", "legend_html", "colour_bar_html"]
 
-COLOUR_BY = ("laminate", "thickness", "EI_eq", "GJ_eq", "damage", "strain energy")
+COLOUR_BY = ("laminate", "thickness", "EI_eq", "GJ_eq", "damage", "strain energy", "tolerance")
 """What the wing can be coloured by."""
 
 NEUTRAL = (205, 205, 205)
@@ -39,7 +41,11 @@ _SCALES = {     # title, unit, colour map, whether the scale starts at 0
     "GJ_eq": ("torsional stiffness GJ_eq", "N·m²", "viridis", False),
     "damage": ("stiffness lost (thickness-weighted over the plies)", "%", "YlOrRd", True),
     "strain energy": ("strain-energy density", "% of the total per m", "magma_r", True),
+    "tolerance": ("speed lost to the worst ply of each laminate (min(V_d, V_f))", "%",
+                  "RdBu_r", True),
 }
+LAMINATED = ("thickness", "damage", "tolerance")
+"""The colourings that need laminates (a beam wing has none)."""
 _STOPS = 9
 
 
@@ -84,9 +90,10 @@ class Piece:
 
 
 def choices(wing) -> tuple[str, ...]:
-    """The COLOUR_BY entries that apply to ``wing``: thickness and damage need laminates."""
+    """The COLOUR_BY entries that apply to ``wing``: thickness, damage and tolerance need
+    laminates."""
     laminated = any(not isinstance(s.section, BeamSection) for s in wing.segments)
-    return tuple(c for c in COLOUR_BY if laminated or c not in ("thickness", "damage"))
+    return tuple(c for c in COLOUR_BY if laminated or c not in LAMINATED)
 
 
 def pieces(parts, by_element: bool) -> list[Piece]:
@@ -122,6 +129,30 @@ def _cover_values(solved, quantity: str, part: Part, e: int) -> float | None:
     return float(100.0 * (t * lost).sum() / t.sum())
 
 
+def _skin(part: Part) -> str | None:
+    """The damage skin (:data:`~solver.model.SKINS`) a part is: a cover, a plate ("top") or
+    web N; None for stringers and beams."""
+    if part.component in ("top", "bottom"):
+        return part.component
+    if part.component == "plate":
+        return "top"
+    if part.component == "web":
+        return f"web{part.name.rsplit('/', 1)[1]}"
+    return None
+
+
+def tolerance_values(tolerance, piece_list: list[Piece]) -> dict[str, float | None]:
+    """Per piece (by name), the loss [%] of its worst ply in the map ``tolerance`` (None where
+    the map has no site of that laminate and element)."""
+    worst = tolerance.worst_by_laminate()
+    out: dict[str, float | None] = {}
+    for p in piece_list:
+        skin = _skin(p.part)
+        r = None if skin is None or p.element is None else worst.get((p.element + 1, skin))
+        out[p.name] = None if r is None else 100.0 * r.loss
+    return out
+
+
 def _energy_density(solved, q) -> np.ndarray:
     """Per element, the share [%/m] of the strain energy of ``q`` per metre of its length."""
     a = solved.analysis
@@ -130,11 +161,12 @@ def _energy_density(solved, q) -> np.ndarray:
     return 100.0 * U / (total if total > 0 else 1.0) / a.layout.length
 
 
-def colours(solved, quantity: str, pieces_: list[Piece], q=None, about: str = ""
-            ) -> tuple[dict[str, tuple[int, int, int]], Scale | None]:
+def colours(solved, quantity: str, pieces_: list[Piece], q=None, about: str = "",
+            tolerance=None) -> tuple[dict[str, tuple[int, int, int]], Scale | None]:
     """The colour of each of ``pieces_`` (by name) when the wing is coloured by ``quantity``,
     and its scale (None for ``laminate``). ``q`` (ndof,): the deflection whose strain energy
-    is shown, ``about`` its name (for the scale's title)."""
+    is shown, ``about`` its name (for the scale's title); ``tolerance``: the damage-tolerance
+    map of the wing (:class:`~solver.studies.tolerance.ToleranceMap`) for ``tolerance``."""
     if quantity == "laminate":
         return {p.name: p.part.color for p in pieces_}, None
     if quantity not in _SCALES:
@@ -145,20 +177,27 @@ def colours(solved, quantity: str, pieces_: list[Piece], q=None, about: str = ""
         if q is None:
             raise ValueError("strain energy needs a mode to show (the wing has no modes)")
         per_element["strain energy"] = _energy_density(solved, q)
+    if quantity == "tolerance" and tolerance is None:
+        raise ValueError("the damage-tolerance map has not been computed")
+    if any(p.element is None for p in pieces_):
+        raise ValueError("colouring by a quantity needs one piece per element")
     values: dict[str, float | None] = {}
-    for p in pieces_:
-        if p.element is None:
-            raise ValueError("colouring by a quantity needs one piece per element")
-        if quantity in per_element:
-            values[p.name] = float(per_element[quantity][p.element])
-        else:
-            values[p.name] = _cover_values(solved, quantity, p.part, p.element)
+    if quantity == "tolerance":
+        values = tolerance_values(tolerance, pieces_)
+    else:
+        for p in pieces_:
+            e = int(p.element)  # type: ignore[arg-type]
+            values[p.name] = (float(per_element[quantity][e]) if quantity in per_element
+                              else _cover_values(solved, quantity, p.part, e))
     seen = [v for v in values.values() if v is not None]
     title, unit, cmap, from_zero = _SCALES[quantity]
     lo = 0.0 if from_zero else (min(seen) if seen else 0.0)
     hi = max(seen) if seen else 1.0
     if from_zero and hi <= 0:
         hi = 1.0
+    if quantity == "tolerance":            # diverging: centred on zero change
+        hi = max((abs(v) for v in seen), default=0.0) or 1.0
+        lo = -hi
     if about and quantity == "strain energy":
         title = f"{title} — {about}"
     scale = Scale(title, unit, lo, hi, cmap,

@@ -106,7 +106,7 @@ def screenshot(wing: str | Path, out: str | Path, *, mode: int | None = None,
                cutaway: bool = False, view: str = "iso", size: tuple[int, int] | None = None,
                amplitude: float = DEFAULT_AMPLITUDE, legend: bool = True,
                selection: bool = True, colour_by: str = "laminate", aids: bool = True,
-               aero: str = "hidden", model: str | None = None) -> Path:
+               aero: str = "hidden", model: str | None = None, tolerance=None) -> Path:
     """Write a PNG of the wing file ``wing``, with a title and a legend (or, coloured by a
     quantity, a colour bar), to ``out`` and return its path.
 
@@ -118,8 +118,9 @@ def screenshot(wing: str | Path, out: str | Path, *, mode: int | None = None,
     element's outline) and ``aids`` (triad, root, leading edge, flow, scale bar) drawn or
     not; ``colour_by`` one of the viewer's colourings; ``aero`` what of the doublet-lattice
     boxes shows (one of :data:`~wingviz.viewer.pressure.AERO`); ``model`` an aerodynamic
-    model instead of the file's. Raises ValueError for a mode, a colouring or a cut-away the
-    wing does not have.
+    model instead of the file's; ``tolerance`` the damage-tolerance map for ``colour_by =
+    "tolerance"`` (computed here, in this process, when None). Raises ValueError for a mode,
+    a colouring or a cut-away the wing does not have.
     """
     if sum([mode is not None, flutter, divergence]) > 1:
         raise ValueError("give at most one of mode, flutter, divergence")
@@ -133,6 +134,10 @@ def screenshot(wing: str | Path, out: str | Path, *, mode: int | None = None,
     try:
         viewer.set_playing(False)
         viewer.set_cutaway(CUTAWAY[1] if cutaway else CUTAWAY[0])
+        if colour_by == "tolerance":
+            from solver.studies.tolerance import tolerance_map
+
+            viewer.set_tolerance(tolerance or tolerance_map(viewer.solved.wing))
         viewer.set_colour_by(colour_by)
         viewer.set_selection_visible(selection)
         viewer.set_aids(aids)
@@ -152,6 +157,11 @@ def screenshot(wing: str | Path, out: str | Path, *, mode: int | None = None,
         title = f"{viewer.solved.wing.name} — {viewer.showing}"
         if cutaway:
             title += " (top cover hidden)"
+        if colour_by == "tolerance":
+            t = viewer.tolerance
+            worst = t.worst(1)[0]
+            title += (f" — damage tolerance, each ply {t.fraction:.0%} lost (worst: "
+                      f"{worst.site}, {100 * worst.loss:.2f} %)")
         if aero.startswith("pressure"):
             title += f" — doublet-lattice Δc_p ({viewer.solved.wing.aero.model})"
         m = viewer.motion

@@ -92,6 +92,8 @@ class WingViewer:
         self._motion: Motion | None = None
         self._handles: dict[str, viser.MeshHandle] = {}
         self._pieces: list[colouring.Piece] = []
+        self._tolerance: tuple[Wing, object] | None = None    # (the wing, its map)
+        self._tolerance_job: threading.Thread | None = None
         self._aids: AidHandles | None = None
         self._selection: tuple | None = None   # (Lines, handle, (motion, its displacement))
         self._phase = 0.0
@@ -167,6 +169,45 @@ class WingViewer:
             raise ValueError(f"cannot colour {self.solved.wing.name} by {quantity!r}; choose "
                              f"one of {', '.join(self.colour_choices())}")
         self._colour_by.value = quantity
+
+    def set_tolerance(self, tolerance) -> None:
+        """Use ``tolerance`` (:class:`~solver.studies.tolerance.ToleranceMap`, of the wing now
+        shown) for the ``tolerance`` colouring instead of computing it."""
+        with self._lock:
+            self._tolerance = (self.solved.wing, tolerance)
+        self._recolour()
+
+    @property
+    def tolerance(self):
+        """The damage-tolerance map of the wing shown (None: not computed for it yet)."""
+        t = self._tolerance
+        return t[1] if t is not None and t[0] is self.solved.wing else None
+
+    def _compute_tolerance(self) -> None:
+        """Compute the map of the wing shown in the background (this process, one site after
+        another), then recolour; a wing changed meanwhile starts it again."""
+        if self._tolerance_job is not None and self._tolerance_job.is_alive():
+            return
+        wing = self.solved.wing
+
+        def job() -> None:
+            from solver.studies.tolerance import ply_sites, tolerance_map
+
+            try:
+                count = len(ply_sites(wing))
+                self._log(f"wingviz: computing the damage-tolerance map ({count} ply sites)")
+                m = tolerance_map(wing)
+            except ValueError as err:
+                self._notify("Cannot colour by tolerance", str(err))
+                return
+            with self._lock:
+                self._tolerance = (wing, m)
+            self._log("wingviz: damage-tolerance map ready")
+            if not self._stopped.is_set():
+                self._recolour()
+
+        self._tolerance_job = threading.Thread(target=job, name="wingviz-tolerance", daemon=True)
+        self._tolerance_job.start()
 
     def colour_choices(self) -> tuple[str, ...]:
         """What this wing can be coloured by (:data:`colouring.COLOUR_BY` that apply)."""
@@ -649,9 +690,14 @@ class WingViewer:
                 self._build_meshes()
                 self._apply_visibility()
             q, about = self._energy_shape()
+            if quantity == "tolerance" and self.tolerance is None:
+                self._legend.content = ("Computing the damage-tolerance map (every ply of "
+                                        "every cover lost in turn)…")
+                self._compute_tolerance()
+                return
             try:
                 colours, self._scale = colouring.colours(self.solved, quantity, self._pieces,
-                                                         q, about)
+                                                         q, about, self.tolerance)
             except ValueError as err:
                 self._notify("Cannot colour by " + quantity, str(err))
                 return
