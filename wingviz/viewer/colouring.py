@@ -8,11 +8,11 @@ weighted over its plies [%]), ``strain energy`` (the share of a mode's strain en
 metre of span [%/m]) or ``tolerance`` (the damage-tolerance map,
 :mod:`solver.studies.tolerance`: each cover, plate or web of each element takes the loss of
 min(V_d, V_f) [%] of its worst ply, on a diverging scale centred on zero). A quantity
-needs the scene cut into one piece per part and element (:func:`pieces`); :func:`colours` gives each piece its colour and the :class:`Scale`, which
-:func:`colour_bar_html` and the screenshots draw as a compact colour bar. The laminate
-colouring keeps one piece per part and a legend that groups laminates by their stacking
-sequence (:func:`legend_rows`), so a wing whose covers differ only in thickness lists two
-rows, not one per element.
+needs the scene cut into one piece per part and element (:func:`pieces`); :func:`colours`
+gives each piece its colour and the :class:`Scale`, which :func:`colour_bar_html` and the
+screenshots draw as a compact colour bar. The laminate colouring keeps one piece per part and
+a legend that groups laminates by their stacking sequence (:func:`legend_rows`), so a wing
+whose covers differ only in thickness lists two rows, not one per element.
 """
 from __future__ import annotations
 
