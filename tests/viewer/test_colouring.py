@@ -86,7 +86,7 @@ def test_strain_energy_density_shares_add_up_and_the_shape_is_named(fsw):
 def test_a_beam_wing_offers_no_laminate_quantities(goland, fsw):
     assert choices(goland.wing) == ("laminate", "EI_eq", "GJ_eq", "strain energy")
     assert choices(fsw.wing) == ("laminate", "thickness", "EI_eq", "GJ_eq", "damage",
-                                 "strain energy")
+                                 "strain energy", "tolerance")
 
 
 def test_aids_sit_at_the_root_and_the_axes_only_on_beams(fsw, goland):
