@@ -44,6 +44,8 @@ COLUMNS = (("ply", "Ply"), ("material", "Material"), ("angle", "Angle [°]"),
 FREQUENCIES_SHOWN = 6
 SUMMARY_FREQUENCIES = 2
 """Natural frequencies in the results strip of a narrow screen."""
+WORST_SHOWN = 5
+"""Ply sites listed by ``w`` (the worst of the damage-tolerance map)."""
 
 # (binding keys, key as shown, action, description); the help panel and the footer read it.
 KEYS: tuple[tuple[str, str, str, str], ...] = (
@@ -66,6 +68,8 @@ KEYS: tuple[tuple[str, str, str, str], ...] = (
      "edit: the scope then returns to the element)"),
     ("v", "v", "toggle_results", f"below {WIDE} columns: the full results instead of the "
      "tables, and back"),
+    ("w", "w", "worst_sites", f"the {WORST_SHOWN} worst ply sites of the current layup (the "
+     "damage-tolerance map: each ply of both covers lost in turn, in the background)"),
     ("u", "u", "undo", "undo"),
     ("U,ctrl+r", "U / ctrl+r", "redo", "redo"),
     ("s", "s", "save", "save (atomic; the previous version goes to WING.bak)"),
@@ -130,6 +134,44 @@ class ChoiceScreen(ModalScreen[str]):
             self.dismiss("")
 
 
+def _speed(v: float | None) -> str:
+    return "none" if v is None else f"{v:.1f}"
+
+
+class WorstSitesScreen(ModalScreen[None]):
+    """The worst sites of the damage-tolerance map of the current layup."""
+
+    BINDINGS = [Binding("escape,w,q", "dismiss", "close")]
+
+    def __init__(self, tolerance) -> None:
+        super().__init__()
+        self.tolerance = tolerance
+
+    def worst_table(self) -> Table:
+        """The worst sites: ply site, V_d, V_f [m/s], which is critical, the loss [%]."""
+        m = self.tolerance
+        table = Table(title=f"The {WORST_SHOWN} worst ply sites (each lost in turn, "
+                            f"{m.fraction:.0%})", box=None, padding=(0, 1))
+        for col in ("#", "ply site", "V_d m/s", "V_f m/s", "critical", "loss %"):
+            table.add_column(col, justify="left" if col in ("ply site", "critical") else "right")
+
+        for n, r in enumerate(m.worst(WORST_SHOWN), 1):
+            table.add_row(str(n), str(r.site), _speed(r.point.divergence_speed_m_s),
+                          _speed(r.point.flutter_speed_m_s), r.critical or "none",
+                          f"{100 * r.loss:.3f}")
+        return table
+
+    def compose(self) -> ComposeResult:
+        m = self.tolerance
+        i = m.intact
+        with Vertical(id="worst"):
+            yield Static(self.worst_table())
+            yield Static(f"intact: V_d {_speed(i.divergence_speed_m_s)} m/s, V_f "
+                         f"{_speed(i.flutter_speed_m_s)} m/s; loss: of min(V_d, V_f), of "
+                         f"{len(m.sites)} sites. `wingviz tolerance` gives the whole map. "
+                         "esc closes this panel.")
+
+
 # --------------------------------------------------------------------------- the app
 
 @dataclass
@@ -191,7 +233,8 @@ class WingEditor(App):
     #status { height: 2; padding: 0 1; color: $text-muted; }
     .-short #status { height: 1; }
     #status.bad { color: $error; }
-    HelpScreen, ChoiceScreen { align: center middle; }
+    HelpScreen, ChoiceScreen, WorstSitesScreen { align: center middle; }
+    #worst { width: 90; height: auto; border: thick $primary; background: $surface; padding: 1 2; }
     #help { width: 90; height: auto; border: thick $primary; background: $surface; padding: 1 2; }
     #choice { width: 70; height: auto; border: thick $warning; background: $surface; padding: 1 2; }
     """
@@ -208,6 +251,8 @@ class WingEditor(App):
         self.results: dict[str, Summary] = {}
         self.failures: dict[str, str] = {}         # text -> why the solver failed on it
         self.solving = False
+        self.tolerance: dict[str, object] = {}     # text -> its tolerance map, or why none
+        self.mapping: str | None = None            # the text whose map is being computed
         self._wanted: list[str] = []
         self._lock = threading.Lock()
         self._saved_sections = section_figures(doc.wing)
@@ -710,6 +755,51 @@ class WingEditor(App):
                     else "the plies")
         if not showing:
             self.focus_cover()
+
+    def action_worst_sites(self) -> None:
+        """Show the worst sites of the current layup's tolerance map, computing it first (in
+        a worker thread, like the solves) when it is not known."""
+        if self.prompt is not None:
+            return
+        text = self.doc.text
+        known = self.tolerance.get(text)
+        if isinstance(known, str):
+            self.status(f"no tolerance map: {known}", bad=True)
+        elif known is not None:
+            self.push_screen(WorstSitesScreen(known))
+        elif self.mapping is not None:
+            self.status("the damage-tolerance map is being computed…")
+        else:
+            self.mapping = text
+            self.status("computing the damage-tolerance map: every ply of both covers lost in "
+                        "turn… (w shows it when ready)")
+            self.tolerance_job(text)
+
+    @work(thread=True, group="tolerance")
+    def tolerance_job(self, text: str) -> None:
+        """The tolerance map of ``text`` (this process, site after site)."""
+        from solver.io.wingfile import parse_wing
+        from solver.studies.tolerance import tolerance_map
+
+        result: object
+        try:
+            result = tolerance_map(parse_wing(text, str(self.doc.path)))
+        except Exception as exc:  # a solver failure is shown, never fatal
+            result = f"{type(exc).__name__}: {exc}"
+        self.call_from_thread(self.mapped, text, result)
+
+    def mapped(self, text: str, result) -> None:
+        """Keep the map of ``text`` (on the app's thread); show it if the layup is unchanged."""
+        self.mapping = None
+        _remember(self.tolerance, text, result)
+        if text != self.doc.text:
+            self.status("the layup changed while its tolerance map was computed: w maps the "
+                        "current one")
+        elif isinstance(result, str):
+            self.status(f"no tolerance map: {result}", bad=True)
+        else:
+            self.status("damage-tolerance map ready")
+            self.push_screen(WorstSitesScreen(result))
 
     def action_undo(self) -> None:
         self._step(self.doc.undo, self.doc.undo_changes, "undone", "nothing to undo")
