@@ -117,6 +117,11 @@ def test_screenshot_paints_the_tolerance_map(tmp_path):
     assert r.returncode == 2 and "not with --colour-by EI_eq" in r.stderr
 
 
+def test_serve_refuses_a_tolerance_map_of_a_beam_wing_before_it_starts():
+    r = _run("serve", "goland", "--tolerance", "--port", "0")
+    assert r.returncode == 2 and "no laminates" in r.stderr and "serving" not in r.stdout
+
+
 def test_front_and_side_views_are_framed_tightly(tmp_path):
     for view in ("front", "side"):
         out = tmp_path / f"{view}.png"

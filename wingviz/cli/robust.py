@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import typer
 
-from wingviz.cli.common import command, load_wing, plot_path, refuse, say, wing_path
-from wingviz.cli.running import csv_cell, csv_folder, executor_for, with_progress
+from wingviz.cli.common import command, load_wing, plot_path, refuse, wing_path
+from wingviz.cli.running import csv_cell, csv_folder, executor_for, report, with_progress
 
 CSV_COLUMNS = ("sample", "divergence_speed_m_s", "flutter_speed_m_s", "critical", "flutter_mode",
                "flutter_hump", "margin", "no_stiffness")
@@ -107,7 +107,6 @@ def robust(
                                 help="Processes to use (default: every CPU for 16 samples or more)."),
 ) -> None:
     """Monte Carlo robustness: V_d and V_f under random ply misalignment (and thickness scatter)."""
-    import json
     import math
 
     from solver.io.results import robust_json
@@ -138,25 +137,8 @@ def robust(
     r = with_progress("robust", f"{markup(model.name)}: samples", samples,
                       lambda progress: robustness(model, scatter, samples, executor=executor,
                                                   progress=progress))
-    out = []
-    try:
-        if csv_path:
-            _write_csv(r, csv_path)
-            out.append(f"CSV written to {csv_path}")
-        if plot:
-            from wingviz.plots import robust_plot
+    from wingviz.plots import robust_plot
 
-            robust_plot(r, plot, speeds)
-            out.append(f"plot written to {plot}")
-    except OSError as err:
-        refuse(f"cannot write {err.filename}: {err.strerror}")
-    if as_json:
-        typer.echo(json.dumps(robust_json(r, below=speeds), indent=2))
-        for line in out:
-            say(line, err=True)
-        return
-    from rich.console import Console
-
-    Console().print(robust_table(r, speeds))
-    for line in out:
-        say(line)
+    report(csv_path=csv_path, write_csv=lambda f: _write_csv(r, f), plot=plot,
+           draw=lambda f: robust_plot(r, f, speeds), as_json=as_json,
+           document=lambda: robust_json(r, below=speeds), table=lambda: robust_table(r, speeds))

@@ -53,3 +53,32 @@ def csv_cell(value) -> str:
     """A CSV cell as ``sweep`` writes them: "none" for None, true/false, repr of numbers."""
     return "none" if value is None else str(value).lower() if isinstance(value, bool) else (
         repr(value) if isinstance(value, float) else str(value))
+
+
+def report(*, csv_path: str | None, write_csv: Callable[[str], None], plot: str | None,
+           draw: Callable[[str], object], as_json: bool, document: Callable[[], dict],
+           table: Callable[[], object]) -> None:
+    """A study's outputs: the CSV and the plot first (an unwritable file refused), then the
+    JSON on stdout (the "written" lines on stderr, so stdout stays pure JSON) or the table."""
+    import json
+
+    out = []
+    try:
+        if csv_path:
+            write_csv(csv_path)
+            out.append(f"CSV written to {csv_path}")
+        if plot:
+            draw(plot)
+            out.append(f"plot written to {plot}")
+    except OSError as err:
+        refuse(f"cannot write {err.filename}: {err.strerror}")
+    if as_json:
+        import typer
+
+        typer.echo(json.dumps(document(), indent=2))
+    else:
+        from rich.console import Console
+
+        Console().print(table())
+    for line in out:
+        say(line, err=as_json)

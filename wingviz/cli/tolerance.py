@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import typer
 
-from wingviz.cli.common import command, int_list, load_wing, plot_path, refuse, say, wing_path
-from wingviz.cli.running import csv_cell, csv_folder, executor_for, with_progress
+from wingviz.cli.common import command, int_list, load_wing, plot_path, refuse, wing_path
+from wingviz.cli.running import csv_cell, csv_folder, executor_for, report, with_progress
 
 CSV_COLUMNS = ("rank", "element", "skin", "ply", "fraction", "divergence_speed_m_s",
                "flutter_speed_m_s", "critical", "flutter_mode", "flutter_hump", "margin", "loss")
@@ -111,8 +111,6 @@ def tolerance(
                                 help="Processes to use (default: every CPU for 16 sites or more)."),
 ) -> None:
     """Damage-tolerance map: every ply of every chosen element and cover lost in turn, ranked."""
-    import json
-
     from solver.io.results import tolerance_json
 
     if not 0.0 < fraction <= 1.0:
@@ -126,25 +124,8 @@ def tolerance(
     path = wing_path(wing)
     model = load_wing(path)
     m = compute_map(model, path, chosen_skins, chosen, fraction, workers)
-    out = []
-    try:
-        if csv_path:
-            _write_csv(m, csv_path)
-            out.append(f"CSV written to {csv_path}")
-        if plot:
-            from wingviz.plots import tolerance_plot
+    from wingviz.plots import tolerance_plot
 
-            tolerance_plot(m, plot)
-            out.append(f"plot written to {plot}")
-    except OSError as err:
-        refuse(f"cannot write {err.filename}: {err.strerror}")
-    if as_json:
-        typer.echo(json.dumps(tolerance_json(m), indent=2))
-        for line in out:
-            say(line, err=True)
-        return
-    from rich.console import Console
-
-    Console().print(tolerance_table(m, top))
-    for line in out:
-        say(line)
+    report(csv_path=csv_path, write_csv=lambda f: _write_csv(m, f), plot=plot,
+           draw=lambda f: tolerance_plot(m, f), as_json=as_json,
+           document=lambda: tolerance_json(m), table=lambda: tolerance_table(m, top))

@@ -5,6 +5,12 @@ import typer
 
 from wingviz.cli.common import command, load_wing, refuse, say, wing_path
 
+_TOLERANCE = typer.Option(False, "--tolerance",
+                          help="Compute the damage-tolerance map first and colour the box by it "
+                               "(as --colour-by tolerance: each laminate the loss of its worst "
+                               "ply).")
+_WORKERS = typer.Option(None, "--workers", help="Processes for --tolerance (default: every CPU).")
+
 
 @command()
 def serve(
@@ -18,11 +24,8 @@ def serve(
         None, "--allow-origin", metavar="ORIGIN",
         help="Also accept browsers at this origin, e.g. http://mybox.lan:8080 (repeatable); "
              "by default only loopback hosts and origins may connect."),
-    tolerance: bool = typer.Option(False, "--tolerance",
-                                   help="Compute the damage-tolerance map first and colour the "
-                                        "box by it (each laminate: the loss of its worst ply)."),
-    workers: int = typer.Option(None, "--workers",
-                                help="Processes for --tolerance (default: every CPU)."),
+    tolerance: bool = _TOLERANCE,
+    workers: int = _WORKERS,
 ) -> None:
     """The 3-D browser viewer; re-solves and updates every browser when the file changes."""
     import time
@@ -115,11 +118,8 @@ def screenshot(
     colour_by: str = typer.Option("laminate", "--colour-by",
                                   help="laminate, thickness, EI_eq, GJ_eq, damage, "
                                        "'strain energy' (of the mode shown) or tolerance."),
-    tolerance: bool = typer.Option(False, "--tolerance",
-                                   help="Colour by the damage-tolerance map (as --colour-by "
-                                        "tolerance): each laminate the loss of its worst ply."),
-    workers: int = typer.Option(None, "--workers",
-                                help="Processes for the tolerance map (default: every CPU)."),
+    tolerance: bool = _TOLERANCE,
+    workers: int = _WORKERS,
     no_legend: bool = typer.Option(False, "--no-legend", help="No legend or colour bar."),
     no_selection: bool = typer.Option(False, "--no-selection",
                                       help="No outline of the selected element."),
