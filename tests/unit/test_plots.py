@@ -156,3 +156,38 @@ def test_convergence_plot_shows_the_scan_and_every_run(tmp_path):
     assert any(lab.endswith("(best)") for lab in labels)
     assert any(lab.startswith("scan's best") for lab in labels)
     assert fig.get_suptitle().endswith(f"{result.best.objective_m_s:.2f} m/s")
+
+
+def test_the_tolerance_heat_map_is_centred_on_zero_change(tmp_path):
+    from solver.studies.tolerance import tolerance_map
+    from wingviz.plots import TOLERANCE_CMAP, tolerance_plot
+
+    m = tolerance_map(load_wing(SAMPLES / "box_beam_ud.toml"), elements=[1, 6])
+    out = tmp_path / "map.png"
+    fig = tolerance_plot(m, out)
+    assert out.read_bytes()[:8] == PNG
+    images = [ax.images[0] for ax in fig.axes if ax.images]
+    assert len(images) == 2                                   # one panel per cover
+    for image, skin in zip(images, ("top", "bottom")):
+        norm = image.norm
+        assert norm.vmin == -norm.vmax and image.get_cmap().name == TOLERANCE_CMAP
+        assert norm.vmax == pytest.approx(100 * max(r.loss for r in m.sites))
+        data = image.get_array()
+        assert data.shape == (10, 2)                          # ply down, element across
+        assert data[0, 0] == pytest.approx(-100 * m.grid(skin)[1][0, 0])   # a loss is red
+
+
+def test_the_robustness_histograms(tmp_path):
+    from solver.studies.robust import PlyScatter, robustness
+    from wingviz.plots import robust_plot
+
+    r = robustness(load_wing(SAMPLES / "box_beam_ud.toml"), PlyScatter(math.radians(1)), 12)
+    out = tmp_path / "mc.png"
+    fig = robust_plot(r, out, below=(240.0,))
+    assert out.read_bytes()[:8] == PNG
+    titles = [ax.get_title() for ax in fig.axes]
+    assert titles == ["divergence speed (12 samples)", "flutter speed (12 samples)"]
+    assert sum(p.get_height() for p in fig.axes[0].patches) == 12
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any(label.startswith("nominal 246.3") for label in labels)
+    assert any(label.startswith("P(< 240 m/s)") for label in labels)
