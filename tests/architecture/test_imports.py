@@ -26,14 +26,13 @@ LAYERS = (
     ("solver.aero",),
     ("solver.stability",),
     ("solver.analysis",),
-    ("solver.studies", "solver.studies.tolerance", "solver.studies.robust"),
+    ("solver.studies",),
     ("solver.design",),
     ("solver.io", "solver"),
     ("wingviz.text", "wingviz.samples"),
     ("wingviz.display", "wingviz.plots", "wingviz.console"),
     ("wingviz.viewer", "wingviz.editor"),
-    ("wingviz.cli", "wingviz.cli.tolerance", "wingviz.cli.robust", "wingviz.cli.running",
-     "wingviz", "wingviz.__main__"),
+    ("wingviz.cli", "wingviz", "wingviz.__main__"),
 )
 """Groups of modules, lowest first: a module may import its own group or one below."""
 
