@@ -168,7 +168,7 @@ class WorstSitesScreen(ModalScreen[None]):
             yield Static(self.worst_table())
             yield Static(f"intact: V_d {_speed(i.divergence_speed_m_s)} m/s, V_f "
                          f"{_speed(i.flutter_speed_m_s)} m/s; loss: of min(V_d, V_f), of "
-                         f"{len(m.sites)} sites. `wingviz tolerance` gives the whole map. "
+                         f"{len(m.sites)} sites; wingviz tolerance gives the whole map. "
                          "esc closes this panel.")
 
 
