@@ -169,10 +169,11 @@ class Distribution:
 
     @property
     def std(self) -> float | None:
-        """The sample standard deviation (ddof 1; 0 for a single sample)."""
-        if self.beyond_range:
+        """The sample standard deviation (ddof 1; None from a single sample, which cannot
+        tell it)."""
+        if self.beyond_range or len(self.speeds) < 2:
             return None
-        return float(self.speeds.std(ddof=1)) if len(self.speeds) > 1 else 0.0
+        return float(self.speeds.std(ddof=1))
 
     @property
     def standard_error(self) -> float | None:

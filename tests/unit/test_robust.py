@@ -94,6 +94,8 @@ def test_the_distribution_statistics():
     d = Distribution(np.array([1.0, 2.0, 3.0, 4.0]))
     assert d.mean == 2.5 and d.std == pytest.approx(np.std([1, 2, 3, 4], ddof=1))
     assert d.standard_error == pytest.approx(d.std / 2)
+    one = Distribution(np.array([250.0]))
+    assert one.mean == 250.0 and one.std is None and one.standard_error is None
 
 
 def test_the_sample_mean_converges_as_one_over_root_n():

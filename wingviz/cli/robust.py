@@ -62,7 +62,8 @@ def robust_table(r, below: tuple[float, ...] = ()):
               fmt(n_min))
     t.add_row("mean ± s.e.", *[fmt(d.mean) + ("" if d.standard_error is None else
                                               f" ± {d.standard_error:.2f}") for d in dists])
-    t.add_row("std", *[fmt(d.std) for d in dists])
+    t.add_row("std", *[fmt(d.std) if d.beyond_range or d.std is not None else "[dim]–[/dim]"
+                       for d in dists])
     for q in QUANTILES:
         t.add_row(f"{q:.0%} quantile", *[fmt(d.quantile(q)) for d in dists])
     t.add_row("beyond range", *[str(d.beyond_range) for d in dists])
