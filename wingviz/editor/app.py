@@ -212,7 +212,7 @@ class WingEditor(App):
     .-narrow #results, .-medium #results { display: none; width: 1fr; }
     .-narrow.full-results #results, .-medium.full-results #results { display: block; }
     .-narrow.full-results #detail, .-medium.full-results #detail { display: none; }
-    #summary { display: none; height: auto; max-height: 4; padding: 0 1;
+    #summary { display: none; height: auto; max-height: 6; padding: 0 1;
                border-top: solid $primary; }
     .-narrow #summary, .-medium #summary { display: block; }
     .cover-title { margin: 1 0 0 1; text-style: bold; }
