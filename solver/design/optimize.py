@@ -38,7 +38,7 @@ from solver.analysis import Analysis, Stages
 from solver.design.sensitivity import sensitivities
 from solver.design.variables import DesignSpace
 from solver.rules import ModelError
-from solver.studies.executor import Executor, Serial
+from solver.studies.executor import Executor, Failed, Serial, run_tasks
 
 OBJECTIVES = ("min-speed", "flutter-speed", "divergence-speed")
 QUANTITIES = {"mass": "kg", "divergence": "m/s", "flutter": "m/s"}
@@ -474,6 +474,8 @@ def optimize(problem: Problem, *, scan_step: float = math.radians(1.0), samples:
     scan = scan_designs(space, scan_step, samples, seed)
     found = _population(executor, PointsTask(problem, scan.designs), len(scan.designs), "scan",
                         progress)
+    lost = sum(isinstance(p, Failed) for p in found)
+    found = [None if isinstance(p, Failed) else p for p in found]   # left out, as invalid designs
     initial = found[0]
     if initial is None:
         raise OptimizationError("the initial design cannot be analysed")
@@ -484,12 +486,19 @@ def optimize(problem: Problem, *, scan_step: float = math.radians(1.0), samples:
     begin = _starts(valid, space, starts)
     run_task = LocalTask(problem, np.array([p.x for p in begin]), max_iterations)
     runs = _population(executor, run_task, len(begin), "gradient", progress)
+    broken = [(k, r) for k, r in enumerate(runs) if isinstance(r, Failed)]
+    if broken:
+        k, r = broken[0]
+        raise OptimizationError(f"gradient run {k + 1} failed (also when retried): {r.error}")
     candidates = [(r.last, i) for i, r in enumerate(runs)] + [(p, None) for p in valid]
     feasible = [c for c in candidates if c[0].feasible] or candidates
     top = max(c[0].objective_m_s for c in feasible)
     # the first (a run before the scan, the best start first) of those equal to round-off
     best, best_run = next(c for c in feasible if c[0].objective_m_s >= top * (1 - TIE))
     notes = []
+    if lost:
+        were = "s were" if lost != 1 else " was"
+        notes.append(f"{lost} scan design{were} left out: the analysis failed, also when retried")
     if best_run is None:
         notes.append("no gradient run improved on the best scan point")
     if not best.feasible:
@@ -501,14 +510,14 @@ def optimize(problem: Problem, *, scan_step: float = math.radians(1.0), samples:
 
 
 def _population(executor: Executor, task, count: int, stage: str, progress) -> list:
-    """``task`` over indices 0..count-1 on ``executor``, results in order."""
-    chunks = executor.chunks([float(i) for i in range(count)])
+    """``task`` over indices 0..count-1 on ``executor``, results in order (a
+    :class:`~solver.studies.executor.Failed` where a task failed, also when retried)."""
     done = 0
 
-    def finished(i: int) -> None:
+    def finished(indices: list[int], results: list) -> None:
         nonlocal done
-        done += len(chunks[i])
+        done += len(indices)
         if progress:
             progress(stage, done, count)
 
-    return [r for chunk in executor.map(task, chunks, finished) for r in chunk]
+    return run_tasks(executor, task, [float(i) for i in range(count)], finished)

@@ -107,7 +107,9 @@ def matched_json(m: MatchedPoint) -> dict:
 def study_json(result: StudyResult) -> dict:
     """``wingviz sweep --json``: ``{"points": [...]}``, angles in degrees; each point with its
     speeds and their Mach numbers, the flutter mode and hump flag, whether the critical speed
-    switched branch from the previous point, and the closest approach to instability."""
+    switched branch from the previous point, and the closest approach to instability; a point
+    whose analysis failed has every result null and ``"error"`` saying why (the key is
+    present only on failed points)."""
     points = []
     for p, switch in zip(result.points, result.mode_switches):
         row: dict = {"value": result.display_value(p)}
@@ -119,6 +121,8 @@ def study_json(result: StudyResult) -> dict:
                    flutter_mach=p.mach(p.flutter_speed_m_s), flutter_hump=p.flutter_hump,
                    mode_switch=switch, near_neutral=p.near_neutral, margin=p.margin,
                    margin_mode=p.margin_mode, margin_speed_m_s=p.margin_speed_m_s)
+        if p.error is not None:
+            row["error"] = p.error
         points.append(row)
     study = result.study
     value = "deg" if study.is_angle else _STUDY_VALUE_UNITS.get(study.kind, "")
@@ -126,5 +130,6 @@ def study_json(result: StudyResult) -> dict:
              "divergence_speed_m_s": "m/s", "flutter_speed_m_s": "m/s",
              "flutter_frequency_hz": "Hz", "flutter_mode": "", "divergence_mach": "1",
              "flutter_mach": "1", "flutter_hump": "", "mode_switch": "", "near_neutral": "",
-             "margin": "1", "margin_mode": "", "margin_speed_m_s": "m/s"}
+             "margin": "1", "margin_mode": "", "margin_speed_m_s": "m/s",
+             **({"error": ""} if result.failed else {})}
     return {"points": points, "units": units}

@@ -1,8 +1,12 @@
-"""Where a study's tasks run: in this process, or in local worker processes.
+"""Where a study's tasks run: in this process, or in local worker processes (a Dask cluster:
+:mod:`wingviz.cluster`, behind the same protocol).
 
-An executor splits a study's values into chunks (:meth:`chunks`) and runs a task on each
-(:meth:`map`), returning the results in chunk order and calling ``finished(i)`` as chunk
-``i`` completes.
+An executor splits a study's values into chunks of consecutive values (:meth:`chunks`) and
+runs a task on each (:meth:`map`), returning the results in chunk order and calling
+``finished(i, result)`` as chunk ``i`` completes. A chunk whose task raised (or whose worker
+was lost) gives a :class:`Failed` in place of its result: the other chunks go on.
+:func:`run_tasks` retries the values of failed chunks one by one and returns one result (or
+:class:`Failed`) per value.
 """
 from __future__ import annotations
 
@@ -15,6 +19,7 @@ import threading
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass
 from typing import Any, Protocol
 
 from solver.threads import limit_blas_threads
@@ -23,14 +28,35 @@ PARENT_POLL = 0.5
 """How often [s] a worker checks that the process that started it still runs."""
 
 
+RETRIES = 1
+"""How many times :func:`run_tasks` retries the values of a failed chunk (one value a task)."""
+
+
+@dataclass(frozen=True)
+class Failed:
+    """A chunk (or value) whose task failed: what went wrong, as one line."""
+
+    error: str
+
+    @classmethod
+    def of(cls, err: BaseException) -> Failed:
+        text = " ".join(str(err).split())
+        return cls(f"{type(err).__name__}: {text}" if text else type(err).__name__)
+
+
+Finished = Callable[[int, Any], None]
+"""Called with (chunk index, its result or :class:`Failed`) as a chunk completes."""
+
+
 class Executor(Protocol):
     def chunks(self, values: Sequence[float]) -> list[list[float]]:
-        """The values split into the units of work."""
+        """The values split into the units of work: runs of consecutive values, in order."""
         ...
 
     def map(self, task: Callable[[Sequence[float]], Any], chunks: list[list[float]],
-            finished: Callable[[int], None]) -> list[Any]:
-        """``task(chunk)`` of every chunk, in order; ``finished(i)`` as chunk i completes."""
+            finished: Finished) -> list[Any]:
+        """``task(chunk)`` of every chunk (a :class:`Failed` where it failed), in order;
+        ``finished(i, result)`` as chunk i completes."""
         ...
 
 
@@ -43,8 +69,12 @@ class Serial:
     def map(self, task, chunks, finished):
         out = []
         for i, c in enumerate(chunks):
-            out.append(task(c))
-            finished(i)
+            try:
+                result = task(c)
+            except Exception as err:      # reported for its values; Ctrl-C passes through
+                result = Failed.of(err)
+            out.append(result)
+            finished(i, result)
         return out
 
 
@@ -125,8 +155,9 @@ class LocalProcesses:
                     done, _ = wait(pending, return_when=FIRST_COMPLETED)
                     for fut in done:
                         i = pending.pop(fut)
-                        results[i] = fut.result()
-                        finished(i)
+                        err = fut.exception()   # a lost worker breaks the pool: every chunk left fails
+                        results[i] = fut.result() if err is None else Failed.of(err)
+                        finished(i, results[i])
             except BaseException:      # an error, Ctrl-C or SIGTERM: no waiting for chunks
                 _stop(pool)
                 raise
@@ -160,6 +191,54 @@ def stopping_on_sigterm():
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+def run_tasks(executor: Executor, task: Callable[[Sequence[float]], list], values: Sequence[float],
+              done: Callable[[list[int], list], None] | None = None, retries: int = RETRIES
+              ) -> list:
+    """``task`` over ``values`` on ``executor``: one result per value (``task`` returns one
+    per value of its chunk), in order. The values of a failed chunk are tried again one by
+    one, up to ``retries`` times; a value that still fails gives its :class:`Failed`.
+    ``done(indices, results)`` is called as values are final (a completed chunk, a last
+    failure)."""
+    results: list = [None] * len(values)
+    pending = list(range(len(values)))
+    for attempt in range(retries + 1):
+        if not pending:
+            break
+        pending = _attempt(executor, task, values, pending, attempt, attempt == retries,
+                           results, done)
+    return results
+
+
+def _attempt(executor: Executor, task, values: Sequence[float], pending: list[int], attempt: int,
+             last: bool, results: list, done) -> list[int]:
+    """One pass of :func:`run_tasks` over the ``pending`` values (chunked by the executor
+    on the first attempt, one value a chunk after); the indices that failed, unless
+    ``last`` (then their :class:`Failed` is final)."""
+    subset = [values[i] for i in pending]
+    chunks = executor.chunks(subset) if attempt == 0 else [[v] for v in subset]
+    positions, start = [], 0
+    for c in chunks:
+        positions.append(pending[start:start + len(c)])
+        start += len(c)
+    if start != len(pending):
+        raise RuntimeError(f"the executor's chunks hold {start} values, not {len(pending)}")
+    failed: list[int] = []
+
+    def finished(k: int, result) -> None:
+        where = positions[k]
+        if isinstance(result, Failed) and not last:
+            failed.extend(where)
+            return
+        final = [result] * len(where) if isinstance(result, Failed) else list(result)
+        for i, r in zip(where, final):
+            results[i] = r
+        if done:
+            done(where, final)
+
+    executor.map(task, chunks, finished)
+    return sorted(failed)
 
 
 def local(workers: int) -> Executor:

@@ -10,7 +10,7 @@ kg/m³ for density; degrees only at the JSON boundary (:mod:`solver.io.results`)
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import ClassVar, Protocol
 
@@ -18,7 +18,7 @@ from solver.analysis import Analysis, Stages
 from solver.model import BeamSection, Wing
 from solver.notes import Note
 from solver.rules import ModelError
-from solver.studies.executor import Executor, Serial
+from solver.studies.executor import Executor, Failed, Serial, run_tasks
 from solver.studies.variations import rotate_plies, with_damage, with_density, with_sweep
 
 Progress = Callable[[int, int], None]
@@ -133,6 +133,12 @@ class StudyPoint:
     margin_speed_m_s: float | None = None
     near_neutral: bool = False
     speed_of_sound_m_s: float | None = None
+    error: str | None = None
+
+    @classmethod
+    def failed(cls, value: float, error: str) -> StudyPoint:
+        """The point at ``value`` whose analysis failed with ``error``."""
+        return cls(float(value), None, None, None, None, (), error=error)
 
     @classmethod
     def of(cls, value: float, a: Analysis) -> StudyPoint:
@@ -160,6 +166,11 @@ class StudyResult:
     wing_name: str
     points: tuple[StudyPoint, ...]
     flutter_limit_m_s: float | None = None
+
+    @property
+    def failed(self) -> tuple[StudyPoint, ...]:
+        """The points whose analysis failed (their ``error`` says why)."""
+        return tuple(p for p in self.points if p.error is not None)
 
     @property
     def mode_switches(self) -> tuple[bool, ...]:
@@ -200,27 +211,44 @@ def check_study(wing: Wing, study: Study, values: Sequence[float]) -> None:
 
 
 def run_study(wing: Wing, study: Study, values: Sequence[float], *,
-              executor: Executor | None = None, progress: Progress | None = None
+              executor: Executor | None = None, progress: Progress | None = None,
+              done: Mapping[int, StudyPoint] | None = None,
+              finished: Callable[[list[int], list[StudyPoint]], None] | None = None
               ) -> StudyResult:
     """Analyse ``wing`` at each of ``values`` of ``study`` on ``executor`` (default: this
     process); results keep the order of ``values``. Every value is checked before any work
-    starts. ``progress(done, total)`` is called as points finish."""
+    starts. ``progress(done, total)`` is called as points finish. ``done`` holds points
+    already found (by index into ``values``, e.g. from a checkpoint): they are not analysed
+    again. ``finished(indices, points)`` is called with the points analysed successfully as
+    they come (a checkpoint records them). A point whose task fails, also when retried
+    (:func:`~solver.studies.executor.run_tasks`), is a :meth:`StudyPoint.failed`: the rest
+    of the study goes on."""
     values = [float(v) for v in values]
     check_study(wing, study, values)
     executor = executor or Serial()
-    if values and not isinstance(executor, Serial):
+    known = dict(done or {})
+    todo = [i for i in range(len(values)) if i not in known]
+    if todo and not isinstance(executor, Serial):
         # the aerodynamic geometry built once here: worker processes read its influence
         # matrices from the disk cache instead of each computing them
-        Stages().geometry(study.wing_at(wing, values[0]))
-    chunks = executor.chunks(values)
-    done = 0
+        Stages().geometry(study.wing_at(wing, values[todo[0]]))
+    count = len(known)
+    if progress and count:
+        progress(count, len(values))
 
-    def finished(i: int) -> None:
-        nonlocal done
-        done += len(chunks[i])
+    def arrived(where: list[int], results: list) -> None:
+        nonlocal count
+        points = [StudyPoint.failed(values[todo[j]], r.error) if isinstance(r, Failed) else r
+                  for j, r in zip(where, results)]
+        for j, p in zip(where, points):
+            known[todo[j]] = p
+        good = [(todo[j], p) for j, p in zip(where, points) if p.error is None]
+        if finished and good:
+            finished([i for i, _ in good], [p for _, p in good])
+        count += len(where)
         if progress:
-            progress(done, len(values))
+            progress(count, len(values))
 
-    results = executor.map(StudyTask(wing, study), chunks, finished)
-    return StudyResult(study, wing.name, tuple(p for r in results for p in r),
+    run_tasks(executor, StudyTask(wing, study), [values[i] for i in todo], arrived)
+    return StudyResult(study, wing.name, tuple(known[i] for i in range(len(values))),
                        wing.analysis.max_speed)

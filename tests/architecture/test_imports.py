@@ -29,7 +29,7 @@ LAYERS = (
     ("solver.studies",),
     ("solver.design",),
     ("solver.io", "solver"),
-    ("wingviz.text", "wingviz.samples"),
+    ("wingviz.text", "wingviz.samples", "wingviz.cluster"),
     ("wingviz.display", "wingviz.plots", "wingviz.console"),
     ("wingviz.viewer", "wingviz.editor"),
     ("wingviz.cli", "wingviz", "wingviz.__main__"),

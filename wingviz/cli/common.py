@@ -161,3 +161,94 @@ def int_list(text: str, option: str) -> list[int]:
         return parse_int_list(text)
     except InputError as err:
         refuse(f"{option}: {err.message}")
+
+
+# ----------------------------------------------------------------- where a study runs
+
+SCHEDULER_ENV = "WINGVIZ_SCHEDULER"
+"""The environment variable naming a Dask scheduler (as ``--scheduler`` does)."""
+
+def workers_option(default: str = "every CPU for 16 points or more"):
+    """The ``--workers`` option, its default described by ``default``."""
+    return typer.Option(None, "--workers", help=f"Local processes to use (default: {default}).")
+
+SCHEDULER_OPTION = typer.Option(None, "--scheduler", metavar="tcp://HOST:PORT",
+                                help="Run on the Dask cluster of this scheduler (default: "
+                                     f"${SCHEDULER_ENV}); needs the dask extra.")
+DASK_LOCAL_OPTION = typer.Option(None, "--dask-local", metavar="N",
+                                 help="Run on a Dask LocalCluster of N worker processes started "
+                                      "here (its dashboard URL is printed on stderr).")
+CHECKPOINT_OPTION = typer.Option(None, "--checkpoint", metavar="FILE",
+                                 help="Append each finished point to this new JSON-lines file.")
+RESUME_OPTION = typer.Option(None, "--resume", metavar="FILE",
+                             help="Continue the checkpoint FILE: its points are not analysed "
+                                  "again, new ones are appended (started if FILE is missing).")
+
+
+def study_executor(workers: int | None, scheduler: str | None, dask_local: int | None,
+                   points: int, every_cpu: int = 16):
+    """A context giving the executor the options ask for: a Dask cluster (``--scheduler``,
+    else ``$WINGVIZ_SCHEDULER`` unless ``--workers`` or ``--dask-local`` is given, or
+    ``--dask-local N``: its dashboard URL printed on stderr), else ``workers`` local
+    processes (default: every CPU for ``every_cpu`` points or more). Bad options and an
+    unusable cluster are refused (exit 2); a cluster started here ends with the block."""
+    import contextlib
+    import os
+
+    from solver.studies.executor import local
+
+    for option, value in (("--workers", workers), ("--dask-local", dask_local)):
+        if value is not None and value < 1:
+            refuse(f"{option}: must be at least 1, not {value}")
+    given = [o for o, v in (("--workers", workers), ("--scheduler", scheduler),
+                            ("--dask-local", dask_local)) if v is not None]
+    if len(given) > 1:
+        refuse(f"{' and '.join(given)} exclude each other: give one place to run the study")
+    if not given and os.environ.get(SCHEDULER_ENV, "").strip():
+        scheduler = os.environ[SCHEDULER_ENV].strip()
+    if scheduler is None and dask_local is None:
+        n = workers or ((os.cpu_count() or 1) if points >= every_cpu else 1)
+        return contextlib.nullcontext(local(n))
+    return _dask_executor(scheduler, dask_local)
+
+
+def _dask_executor(scheduler: str | None, dask_local: int | None):
+    import contextlib
+
+    try:
+        from wingviz import cluster
+    except ImportError as err:
+        refuse(f"{'--scheduler' if scheduler else '--dask-local'} needs Dask ({err}): "
+               'pip install "wingviz[dask]"')
+
+    @contextlib.contextmanager
+    def running():
+        try:
+            context = cluster.connect(scheduler) if scheduler else cluster.start_local(dask_local or 1)
+            with context as executor:
+                say(cluster.describe(executor.client), err=True)
+                yield executor
+        except cluster.ClusterError as err:
+            refuse(str(err))
+
+    return running()
+
+
+def study_checkpoint(checkpoint: str | None, resume: str | None):
+    """The checkpoint file the options name and whether it is resumed (None: no checkpoint);
+    both options together, or a file in a missing folder, are refused."""
+    from pathlib import Path
+
+    if checkpoint is not None and resume is not None:
+        refuse("--checkpoint starts a checkpoint and --resume continues one: give one of them")
+    path = checkpoint if checkpoint is not None else resume
+    if path is None:
+        return None
+    option = "--checkpoint" if checkpoint is not None else "--resume"
+    if not Path(path).resolve().parent.is_dir():
+        refuse(f"{option}: the folder of {path!r} does not exist")
+    if Path(path).is_dir():
+        refuse(f"{option}: {path!r} is a folder")
+    if resume is not None and not Path(path).exists():
+        say(f"wingviz: {path} does not exist yet: a new checkpoint is started", err=True)
+    return Path(path), resume is not None

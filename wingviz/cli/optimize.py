@@ -4,7 +4,15 @@ from __future__ import annotations
 
 import typer
 
-from wingviz.cli.common import app, refuse, wing_path
+from wingviz.cli.common import (
+    DASK_LOCAL_OPTION,
+    SCHEDULER_OPTION,
+    app,
+    refuse,
+    study_executor,
+    wing_path,
+    workers_option,
+)
 
 VARY = ("rotation", "segment-angles", "ply-angles", "thicknesses")
 _VARY = typer.Option(..., "--vary", help="rotation, segment-angles, ply-angles or thicknesses "
@@ -124,7 +132,9 @@ def optimize(
                                      "16 otherwise)."),
     starts: int = typer.Option(3, "--starts", help="Gradient runs from the best scan points."),
     max_iterations: int = typer.Option(100, "--max-iterations", help="SLSQP iterations per run."),
-    workers: int = typer.Option(None, "--workers", help="Processes (default: every CPU)."),
+    workers: int = workers_option("every CPU"),
+    scheduler: str = SCHEDULER_OPTION,
+    dask_local: int = DASK_LOCAL_OPTION,
     out: str = typer.Option(..., "--out", help="The optimised wing, a new TOML file."),
     plot: str = typer.Option(None, "--plot", help="The convergence plot (PNG; default: "
                              "NEW.convergence.png beside NEW.toml)."),
@@ -134,7 +144,6 @@ def optimize(
     """Tailor the layup: maximise a speed with a scan, then SLSQP on the analytic gradients."""
     import json
     import math
-    import os
     from pathlib import Path
 
     from rich.console import Console
@@ -144,7 +153,6 @@ def optimize(
     from solver.design import OBJECTIVES, Constraint, OptimizationError, Problem, objective_value
     from solver.design import optimize as run_optimizer
     from solver.design.variables import GROUPINGS
-    from solver.studies.executor import local
     from wingviz.editor.design import design_edit
     from wingviz.editor.document import EditError, WingDoc
     from wingviz.editor.safe_save import atomic_save
@@ -174,7 +182,7 @@ def optimize(
     if not (math.isfinite(scan_step) and 0 < scan_step <= 90):
         refuse(f"--scan-step: must be between 0 and 90 degrees, not {scan_step:g}")
     for option, value, least in (("--samples", samples, 0), ("--starts", starts, 1),
-                                 ("--max-iterations", max_iterations, 1), ("--workers", workers, 1)):
+                                 ("--max-iterations", max_iterations, 1)):
         if value is not None and value < least:
             refuse(f"{option}: must be at least {least}, not {value}")
     if not out.lower().endswith(".toml"):
@@ -202,11 +210,11 @@ def optimize(
         refuse(f"{path}: {err}")
 
     err_console = Console(stderr=True)
-    n_workers = workers or (os.cpu_count() or 1)
     labels = {"scan": "scan", "gradient": "gradient runs"}
     try:
-        with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-                      TimeElapsedColumn(), console=err_console, transient=True) as bar:
+        with study_executor(workers, scheduler, dask_local, points=1, every_cpu=1) as executor, \
+                Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                         TimeElapsedColumn(), console=err_console, transient=True) as bar:
             tasks: dict[str, object] = {}
 
             def progress(stage: str, done: int, total: int) -> None:
@@ -216,7 +224,7 @@ def optimize(
 
             result = run_optimizer(problem, scan_step=math.radians(scan_step), samples=samples,
                                    starts=starts, max_iterations=max_iterations,
-                                   executor=local(n_workers), progress=progress)
+                                   executor=executor, progress=progress)
     except OptimizationError as err:
         refuse(f"{path}: {err}")
     try:

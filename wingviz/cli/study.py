@@ -2,11 +2,24 @@
 :mod:`wingviz.plots`."""
 from __future__ import annotations
 
-import os
-
 import typer
 
-from wingviz.cli.common import command, int_list, load_wing, plot_path, refuse, say, wing_path
+from wingviz.cli.common import (
+    CHECKPOINT_OPTION,
+    DASK_LOCAL_OPTION,
+    RESUME_OPTION,
+    SCHEDULER_OPTION,
+    command,
+    int_list,
+    load_wing,
+    plot_path,
+    refuse,
+    say,
+    study_checkpoint,
+    study_executor,
+    wing_path,
+    workers_option,
+)
 
 _SWEEP_MAX_POINTS = 10000
 NONE = "none"
@@ -56,7 +69,7 @@ def _sweep_flags(result) -> list[str]:
                  f"–{result.display_value(pts[r[-1]]):g}" if len(r) > 1 else "") for r in runs]
         return ", ".join(shown[:12]) + (f" and {len(shown) - 12} more" if len(shown) > 12 else "")
 
-    lines = []
+    lines = [f"analysis failed at {result.display_value(p):g}: {p.error}" for p in result.failed]
     switched = [p for p, s in zip(pts, result.mode_switches) if s]
     if switched:
         lines.append(f"the critical branch switches at {where(switched)} "
@@ -98,6 +111,9 @@ def _sweep_table(result):
         return "[dim]none[/dim]" if v is None else format(v, spec)
 
     for p, switch in zip(result.points, result.mode_switches):
+        if p.error is not None:
+            t.add_row(f"{result.display_value(p):g}", "[red]failed[/red]", *[""] * 6)
+            continue
         t.add_row(f"{result.display_value(p):g}", fmt(p.divergence_speed_m_s, ".2f"),
                   fmt(p.mach(p.divergence_speed_m_s), ".2f"), fmt(p.flutter_speed_m_s, ".2f"),
                   fmt(p.mach(p.flutter_speed_m_s), ".2f"), fmt(p.flutter_frequency_hz, ".3f"),
@@ -105,9 +121,12 @@ def _sweep_table(result):
                   style="yellow" if p.near_neutral or switch else None)
     missing = []
     for key, what in (("divergence_speed_m_s", "no divergence"), ("flutter_speed_m_s", "no flutter")):
-        idx = [i + 1 for i, p in enumerate(result.points) if getattr(p, key) is None]
+        idx = [i + 1 for i, p in enumerate(result.points)
+               if getattr(p, key) is None and p.error is None]
         if idx:
             missing.append(f"{what} at point{'s' if len(idx) > 1 else ''} {format_int_list(idx)}")
+    if result.failed:
+        missing.append(f"[red]{len(result.failed)} failed[/red]")
     t.caption = (f"{len(result.points)} points" + "".join(f" · {m}" for m in missing)
                  + " · margin: how far the branch closest to instability below V_f stays from it")
     return t
@@ -123,11 +142,13 @@ def _sweep_csv(result, path: str) -> None:
         return NONE if v is None else str(v).lower() if isinstance(v, bool) else repr(v)
 
     rows = study_json(result)["points"]
+    columns = list(rows[0]) + (["error"] if result.failed and "error" not in rows[0] else [])
     with open(path, "w", newline="", encoding="utf-8") as fh:
         writer = csv.writer(fh)
-        writer.writerow(list(rows[0]))
+        writer.writerow(columns)
         for row in rows:
-            writer.writerow([cell(v) for v in row.values()])
+            writer.writerow([cell(row.get(c, "")) if c != "error" else row.get(c, "")
+                             for c in columns])
 
 
 @command()
@@ -149,10 +170,14 @@ def sweep(
     csv_path: str = typer.Option(None, "--csv", help="Also write the points to this CSV file."),
     plot: str = typer.Option(None, "--plot", help="Also plot the speeds against the parameter "
                                                   "(.png, .svg or .pdf)."),
-    workers: int = typer.Option(None, "--workers",
-                                help="Processes to use (default: every CPU for 16 points or more)."),
+    workers: int = workers_option(),
+    scheduler: str = SCHEDULER_OPTION,
+    dask_local: int = DASK_LOCAL_OPTION,
+    checkpoint: str = CHECKPOINT_OPTION,
+    resume: str = RESUME_OPTION,
 ) -> None:
-    """Divergence and flutter against ply rotation, damage level or sweep angle (one study)."""
+    """Divergence and flutter against ply rotation, damage level or sweep angle (one study).
+    Exit code 1 when the analysis of a point failed (the other points are all reported)."""
     import json
     import math
     from pathlib import Path
@@ -169,7 +194,8 @@ def sweep(
         run_study,
         study_json,
     )
-    from solver.studies.executor import Terminated, local, stopping_on_sigterm
+    from solver.studies.checkpoint import CheckpointError, run_checkpointed
+    from solver.studies.executor import Terminated, stopping_on_sigterm
     from solver.studies.study import Study, check_study
     from wingviz.text import markup, plain
 
@@ -181,8 +207,7 @@ def sweep(
     if (damage_site is None) != (fraction is None):
         refuse("--damage and --fraction go together: --damage ELEMS:SKIN:PLIES --fraction START:STOP:STEP")
     plot_path(plot)
-    if workers is not None and workers < 1:
-        refuse(f"--workers: must be at least 1, not {workers}")
+    saved = study_checkpoint(checkpoint, resume)
     chosen_study: Study
     if rotate_plies is not None:
         chosen_study = PlyRotation()
@@ -206,29 +231,51 @@ def sweep(
         check_study(model, chosen_study, values)
     except ValueError as err:
         refuse(f"{path}: {chosen[0]}: {err}")
-    n_workers = workers or ((os.cpu_count() or 1) if len(values) >= 16 else 1)
     err_console = Console(stderr=True)
     try:
-        with stopping_on_sigterm(), Progress(
-                TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-                TimeElapsedColumn(), console=err_console, transient=True) as bar:
+        with stopping_on_sigterm(), \
+                study_executor(workers, scheduler, dask_local, len(values)) as executor, \
+                Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                         TimeElapsedColumn(), console=err_console, transient=True) as bar:
             task = bar.add_task(f"{markup(model.name)}: {chosen_study.column.rstrip(' °')}",
                                 total=len(values))
-            result = run_study(model, chosen_study, values, executor=local(n_workers),
-                               progress=lambda done, total: bar.update(task, completed=done))
+
+            def progress(done: int, total: int) -> None:
+                bar.update(task, completed=done)
+
+            if saved is None:
+                result = run_study(model, chosen_study, values, executor=executor,
+                                   progress=progress)
+            else:
+                result, resumed = run_checkpointed(model, chosen_study, values, saved[0],
+                                                   resume=saved[1], executor=executor,
+                                                   progress=progress)
+                if resumed:
+                    say(f"wingviz: {resumed} of {len(values)} points resumed from {saved[0]}",
+                        err=True)
+    except CheckpointError as err:
+        refuse(str(err))
     except (KeyboardInterrupt, Terminated) as stop:
         signal_name = "SIGTERM" if isinstance(stop, Terminated) else "Ctrl-C"
-        say(f"wingviz: sweep stopped ({signal_name}); nothing written", err=True)
+        kept = ("nothing written" if saved is None else
+                f"the finished points are in {saved[0]}: --resume {saved[0]} continues")
+        say(f"wingviz: sweep stopped ({signal_name}); {kept}", err=True)
         raise SystemExit(143 if isinstance(stop, Terminated) else 130) from None
+    failed = (f"wingviz: the analysis failed at {len(result.failed)} of {len(values)} points ("
+              + ('their "error" in the JSON says why' if as_json else "the notes say why")
+              + "; the other points are complete)" if result.failed else None)
     out = []
     try:
         if csv_path:
             _sweep_csv(result, csv_path)
             out.append(f"CSV written to {csv_path}")
         if plot:
+            import dataclasses
+
             from wingviz.plots import sweep_plot
 
-            sweep_plot(result, plot)
+            good = tuple(p for p in result.points if p.error is None)   # failed: not plotted
+            sweep_plot(dataclasses.replace(result, points=good) if good else result, plot)
             out.append(f"plot written to {plot}")
     except OSError as err:
         refuse(f"cannot write {err.filename}: {err.strerror}")
@@ -236,6 +283,9 @@ def sweep(
         typer.echo(json.dumps(study_json(result), indent=2))
         for line in out:
             say(line, err=True)
+        if failed:
+            say(failed, err=True)
+            raise SystemExit(1)
         return
     console = Console()
     console.print(_sweep_table(result))
@@ -243,3 +293,6 @@ def sweep(
         console.print(Text(f"note: {plain(line)}", style="yellow"))
     for line in out:
         say(line)
+    if failed:
+        say(failed, err=True)
+        raise SystemExit(1)

@@ -1,0 +1,202 @@
+"""Studies on a Dask cluster (the optional ``dask`` extra: ``pip install "wingviz[dask]"``):
+an executor with the protocol of :mod:`solver.studies.executor`, for a running cluster
+(:func:`connect`) or one started here (:func:`start_local`).
+
+The study's task (the wing and the study) is scattered to every worker once; the chunks of
+values are the tasks, each retried by Dask (``RETRIES``) when it fails or its worker is
+lost; results come back as they complete. Stopping (Ctrl-C, SIGTERM, an error) cancels
+every task not yet finished: queued tasks never start, a running chunk finishes on its
+worker (Dask cannot interrupt a running task) and its result is dropped; a cluster started
+here is closed, its workers ended.
+"""
+from __future__ import annotations
+
+import contextlib
+import logging
+import math
+import threading
+import weakref
+from collections.abc import Iterator, Sequence
+from typing import Any
+
+import distributed
+
+from solver.studies.executor import Failed
+
+RETRIES = 2
+"""How many times Dask reruns a chunk that raised or whose worker was lost."""
+
+TASKS_PER_WORKER = 4
+"""Chunks per worker thread: enough for balance and a streaming progress bar."""
+
+MAX_CHUNK = 64
+"""The most values in one chunk (a lost or failed chunk costs at most this much work)."""
+
+CONNECT_TIMEOUT = 10.0
+"""Seconds to reach a scheduler."""
+
+WORKER_TIMEOUT = 60.0
+"""Seconds to wait for a scheduler's first worker."""
+
+
+class ClusterError(RuntimeError):
+    """The cluster cannot be used (the scheduler is unreachable, no workers, workers without
+    wingviz): one line saying why."""
+
+
+_copies = threading.local()
+
+
+def _run_chunk(task, chunk: Sequence[float]) -> Any:
+    """``task(chunk)`` on a worker: each worker thread keeps its own copy of the scattered
+    task (its caches are not shared between threads), made the first time it runs one."""
+    import copy
+
+    mine = getattr(_copies, "tasks", None)
+    if mine is None:
+        mine = _copies.tasks = weakref.WeakKeyDictionary()
+    if task not in mine:
+        mine[task] = copy.copy(task)
+    return mine[task](chunk)
+
+
+def _wingviz_version() -> str:
+    """The installed wingviz version ("unknown" where it is importable but not installed);
+    ImportError where the solver cannot be imported (on a worker without wingviz)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    import solver.studies.study  # noqa: F401
+
+    try:
+        return version("wingviz")
+    except PackageNotFoundError:
+        return "unknown"
+
+
+class DaskExecutor:
+    """The executor of a Dask ``client``: chunks of up to MAX_CHUNK values, about
+    TASKS_PER_WORKER per worker thread."""
+
+    def __init__(self, client: distributed.Client, retries: int = RETRIES):
+        self.client, self.retries = client, retries
+
+    @property
+    def threads(self) -> int:
+        """Worker threads of the cluster now (at least 1)."""
+        return max(1, sum(self.client.nthreads().values()))
+
+    def chunks(self, values: Sequence[float]) -> list[list[float]]:
+        size = max(1, min(MAX_CHUNK, math.ceil(len(values) / (TASKS_PER_WORKER * self.threads))))
+        return [list(values[i:i + size]) for i in range(0, len(values), size)]
+
+    def map(self, task, chunks, finished):
+        if not chunks:
+            return []
+        client = self.client
+        [shared] = client.scatter([task], broadcast=True, hash=False)
+        futures = [client.submit(_run_chunk, shared, c, retries=self.retries, pure=False)
+                   for c in chunks]
+        index = {f.key: i for i, f in enumerate(futures)}
+        results: list[Any] = [None] * len(chunks)
+        try:
+            for fut in distributed.as_completed(futures, loop=client.loop):
+                i = index[fut.key]
+                if fut.status == "finished":
+                    results[i] = fut.result()
+                else:
+                    err = fut.exception() if fut.status == "error" else None
+                    results[i] = (Failed.of(err) if isinstance(err, BaseException)
+                                  else Failed(f"the task was {fut.status}"))
+                finished(i, results[i])
+        except BaseException:       # Ctrl-C, SIGTERM, an error: nothing left queued
+            with contextlib.suppress(Exception):
+                client.cancel(futures + [shared], force=True)
+            raise
+        client.cancel([shared])
+        return results
+
+
+def describe(client: distributed.Client) -> str:
+    """One line: the scheduler, its workers and the dashboard URL."""
+    workers = client.nthreads()
+    link = client.dashboard_link if _has_dashboard(client) else "none (install bokeh)"
+    return (f"Dask scheduler {client.scheduler.address}: {len(workers)} worker"
+            f"{'s' if len(workers) != 1 else ''}, {sum(workers.values())} threads; "
+            f"dashboard {link}")
+
+
+def _has_dashboard(client: distributed.Client) -> bool:
+    try:
+        return bool(client.scheduler_info().get("services", {}).get("dashboard"))
+    except Exception:
+        return False
+
+
+def _check_workers(client: distributed.Client) -> None:
+    """Every worker imports wingviz, the version this process runs (ClusterError if not)."""
+    try:
+        versions = client.run(_wingviz_version)
+    except ImportError as err:
+        raise ClusterError(f"a worker cannot import wingviz ({err}); install wingviz (with the "
+                           "same version) where the workers run") from None
+    mine = _wingviz_version()
+    other = sorted({v for v in versions.values() if v != mine})
+    if other:
+        raise ClusterError(f"workers run wingviz {', '.join(other)}, this is {mine}: install "
+                           "the same version everywhere")
+
+
+@contextlib.contextmanager
+def connect(address: str) -> Iterator[DaskExecutor]:
+    """An executor on the running cluster whose scheduler is at ``address``
+    (``tcp://HOST:PORT``); its first worker awaited WORKER_TIMEOUT s. ClusterError if it
+    cannot be used."""
+    try:
+        client = distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as err:
+        raise ClusterError(f"cannot reach the Dask scheduler at {address}: "
+                           f"{' '.join(str(err).split()) or type(err).__name__}") from None
+    try:
+        try:
+            client.wait_for_workers(1, timeout=WORKER_TIMEOUT)
+        except TimeoutError:
+            raise ClusterError(f"the Dask scheduler at {address} has no workers (waited "
+                               f"{WORKER_TIMEOUT:g} s)") from None
+        _check_workers(client)
+        yield DaskExecutor(client)
+    finally:
+        with contextlib.suppress(Exception):
+            client.close()
+
+
+@contextlib.contextmanager
+def start_local(workers: int, dashboard: str = "127.0.0.1:8787") -> Iterator[DaskExecutor]:
+    """An executor on a ``distributed.LocalCluster`` started here: ``workers`` processes of
+    one thread, the dashboard at ``dashboard`` (another free port if it is taken), all on
+    this machine's loopback. Closed (its workers ended) when the block ends, however."""
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    with warnings_quiet():
+        cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                           host="127.0.0.1", dashboard_address=dashboard,
+                                           silence_logs=logging.ERROR)
+    try:
+        client = distributed.Client(cluster, set_as_default=False)
+        try:
+            yield DaskExecutor(client)
+        finally:
+            with contextlib.suppress(Exception):
+                client.close()
+    finally:
+        with contextlib.suppress(Exception):
+            cluster.close()
+
+
+@contextlib.contextmanager
+def warnings_quiet():
+    """Dask's start-up warnings (a dashboard port taken: another is used) silenced."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        yield
