@@ -149,14 +149,12 @@ class Checkpoint:
         self.close()
 
 
-def run_checkpointed(wing: Wing, study: Study, values: Sequence[float], path: str | os.PathLike,
-                     *, resume: bool = False, executor: Executor | None = None,
-                     progress: Progress | None = None) -> tuple[StudyResult, int]:
-    """:func:`~solver.studies.study.run_study` recording its points in the checkpoint at
-    ``path`` (continuing it when ``resume``); the result and how many points came from the
-    file. CheckpointError when the file cannot be used."""
-    with Checkpoint.open(path, wing, study, values, resume) as checkpoint:
-        resumed = len(checkpoint.done)
-        result = run_study(wing, study, values, executor=executor, progress=progress,
-                           done=dict(checkpoint.done), finished=checkpoint.record)
-    return result, resumed
+def run_checkpointed(wing: Wing, study: Study, values: Sequence[float],
+                     checkpoint: Checkpoint | None, *, executor: Executor | None = None,
+                     progress: Progress | None = None) -> StudyResult:
+    """:func:`~solver.studies.study.run_study` skipping the points ``checkpoint`` holds and
+    recording there each point analysed as it comes (no checkpoint: a plain run)."""
+    if checkpoint is None:
+        return run_study(wing, study, values, executor=executor, progress=progress)
+    return run_study(wing, study, values, executor=executor, progress=progress,
+                     done=dict(checkpoint.done), finished=checkpoint.record)

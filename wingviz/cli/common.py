@@ -249,6 +249,28 @@ def study_checkpoint(checkpoint: str | None, resume: str | None):
         refuse(f"{option}: the folder of {path!r} does not exist")
     if Path(path).is_dir():
         refuse(f"{option}: {path!r} is a folder")
-    if resume is not None and not Path(path).exists():
-        say(f"wingviz: {path} does not exist yet: a new checkpoint is started", err=True)
     return Path(path), resume is not None
+
+
+def open_checkpoint(saved, wing, study, values):
+    """The :class:`~solver.studies.checkpoint.Checkpoint` of :func:`study_checkpoint`'s
+    ``saved`` for this study (None for none), opened before any work starts; one that
+    cannot be used is refused (exit 2). Says on stderr what a resume starts from."""
+    if saved is None:
+        return None
+    from solver.studies.checkpoint import Checkpoint, CheckpointError
+
+    path, resume = saved
+    existed = path.exists()
+    try:
+        checkpoint = Checkpoint.open(path, wing, study, values, resume)
+    except CheckpointError as err:
+        refuse(str(err))
+    except OSError as err:
+        refuse(f"cannot write {path}: {err.strerror}")
+    if resume and not existed:
+        say(f"wingviz: {path} did not exist: a new checkpoint is started", err=True)
+    elif resume:
+        say(f"wingviz: {len(checkpoint.done)} of {len(values)} points resumed from {path}",
+            err=True)
+    return checkpoint

@@ -12,6 +12,7 @@ from wingviz.cli.common import (
     command,
     int_list,
     load_wing,
+    open_checkpoint,
     plot_path,
     refuse,
     say,
@@ -191,10 +192,9 @@ def sweep(
         DamageSite,
         PlyRotation,
         SweepAngle,
-        run_study,
         study_json,
     )
-    from solver.studies.checkpoint import CheckpointError, run_checkpointed
+    from solver.studies.checkpoint import run_checkpointed
     from solver.studies.executor import Terminated, stopping_on_sigterm
     from solver.studies.study import Study, check_study
     from wingviz.text import markup, plain
@@ -231,6 +231,7 @@ def sweep(
         check_study(model, chosen_study, values)
     except ValueError as err:
         refuse(f"{path}: {chosen[0]}: {err}")
+    recorded = open_checkpoint(saved, model, chosen_study, values)
     err_console = Console(stderr=True)
     try:
         with stopping_on_sigterm(), \
@@ -239,28 +240,17 @@ def sweep(
                          TimeElapsedColumn(), console=err_console, transient=True) as bar:
             task = bar.add_task(f"{markup(model.name)}: {chosen_study.column.rstrip(' °')}",
                                 total=len(values))
-
-            def progress(done: int, total: int) -> None:
-                bar.update(task, completed=done)
-
-            if saved is None:
-                result = run_study(model, chosen_study, values, executor=executor,
-                                   progress=progress)
-            else:
-                result, resumed = run_checkpointed(model, chosen_study, values, saved[0],
-                                                   resume=saved[1], executor=executor,
-                                                   progress=progress)
-                if resumed:
-                    say(f"wingviz: {resumed} of {len(values)} points resumed from {saved[0]}",
-                        err=True)
-    except CheckpointError as err:
-        refuse(str(err))
+            result = run_checkpointed(model, chosen_study, values, recorded, executor=executor,
+                                      progress=lambda done, total: bar.update(task, completed=done))
     except (KeyboardInterrupt, Terminated) as stop:
         signal_name = "SIGTERM" if isinstance(stop, Terminated) else "Ctrl-C"
         kept = ("nothing written" if saved is None else
                 f"the finished points are in {saved[0]}: --resume {saved[0]} continues")
         say(f"wingviz: sweep stopped ({signal_name}); {kept}", err=True)
         raise SystemExit(143 if isinstance(stop, Terminated) else 130) from None
+    finally:
+        if recorded is not None:
+            recorded.close()
     failed = (f"wingviz: the analysis failed at {len(result.failed)} of {len(values)} points ("
               + ('their "error" in the JSON says why' if as_json else "the notes say why")
               + "; the other points are complete)" if result.failed else None)
