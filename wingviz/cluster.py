@@ -60,6 +60,18 @@ def _run_chunk(task, chunk: Sequence[float]) -> Any:
     return mine[task](chunk)
 
 
+def dask_setup(worker) -> None:
+    """Each worker of a cluster started here (this module is its ``preload``): one BLAS
+    thread, and Ctrl-C left to the study's process, which cancels and closes the cluster
+    (a terminal sends SIGINT to the whole process group)."""
+    import signal
+
+    from solver.threads import limit_blas_threads
+
+    limit_blas_threads()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _wingviz_version() -> str:
     """The installed wingviz version ("unknown" where it is importable but not installed);
     ImportError where the solver cannot be imported (on a worker without wingviz)."""
@@ -179,7 +191,7 @@ def start_local(workers: int, dashboard: str = "127.0.0.1:8787") -> Iterator[Das
     with warnings_quiet():
         cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                            host="127.0.0.1", dashboard_address=dashboard,
-                                           silence_logs=logging.ERROR)
+                                           silence_logs=logging.ERROR, preload=[__name__])
     try:
         client = distributed.Client(cluster, set_as_default=False)
         try:

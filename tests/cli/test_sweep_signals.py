@@ -76,3 +76,28 @@ def test_ctrl_c_prints_one_line(sweep):
     assert _wait(lambda: _session(sweep.pid) == [], timeout=10), _session(sweep.pid)
     lines = [line for line in sweep.stderr.read().splitlines() if line.strip()]
     assert lines == ["wingviz: sweep stopped (Ctrl-C); nothing written"]
+
+
+def test_ctrl_c_stops_a_sweep_on_a_dask_local_cluster_and_ends_its_workers():
+    """Issue 15: the workers ignore the terminal's SIGINT; the sweep cancels its tasks and
+    closes the cluster, printing only the dashboard line and the stop line."""
+    pytest.importorskip("distributed")
+    args = [a if a != "--workers" else "--dask-local" for a in SWEEP]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        # the CLI, the resource tracker and two workers, then the first tasks
+        assert _wait(lambda: len(_session(proc.pid)) >= 4, timeout=60), _session(proc.pid)
+        time.sleep(2.0)
+        os.killpg(proc.pid, signal.SIGINT)
+        assert proc.wait(timeout=30) == 130
+        assert _wait(lambda: _session(proc.pid) == [], timeout=15), _session(proc.pid)
+        lines = [line for line in proc.stderr.read().splitlines() if line.strip()]
+        assert len(lines) == 2 and lines[0].startswith("Dask scheduler tcp://127.0.0.1:")
+        assert lines[1] == "wingviz: sweep stopped (Ctrl-C); nothing written"
+        assert proc.stdout.read() == ""
+    finally:
+        for pid in _session(proc.pid):
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+        proc.wait(timeout=10)
