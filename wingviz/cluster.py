@@ -132,8 +132,9 @@ def describe(client: distributed.Client) -> str:
     """One line: the scheduler, its workers and the dashboard URL."""
     workers = client.nthreads()
     link = client.dashboard_link if _has_dashboard(client) else "none (install bokeh)"
+    threads = sum(workers.values())
     return (f"Dask scheduler {client.scheduler.address}: {len(workers)} worker"
-            f"{'s' if len(workers) != 1 else ''}, {sum(workers.values())} threads; "
+            f"{'s' if len(workers) != 1 else ''}, {threads} thread{'s' if threads != 1 else ''}; "
             f"dashboard {link}")
 
 
