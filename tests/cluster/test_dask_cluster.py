@@ -43,7 +43,22 @@ def _damage_level(wing, executor):
     return study_json(run_study(wing, DAMAGE, FRACTIONS, executor=executor))
 
 
-CASES = {"rotation sweep": _rotation_sweep, "damage level": _damage_level}
+def _optimiser_populations(wing, executor):
+    """The optimiser's scan and gradient runs (a one-variable plate: quick) on ``executor``."""
+    from solver.design import DesignSpace, Problem, cover_groups, optimize, ply_variables
+    from wingviz.samples import find_sample
+
+    plate = load_wing(find_sample("plate_pm45_n1"))
+    space = DesignSpace(plate, ply_variables(plate, "angle", cover_groups(plate, "segment"),
+                                             balanced=True))
+    r = optimize(Problem(space, "divergence-speed"), scan_step=math.radians(15.0), starts=2,
+                 max_iterations=5, executor=executor)
+    return {"scan": [p.objective_m_s for p in r.line], "best": r.best.x.tolist(),
+            "runs": [run.last.objective_m_s for run in r.runs], "notes": r.notes}
+
+
+CASES = {"rotation sweep": _rotation_sweep, "damage level": _damage_level,
+         "optimiser populations": _optimiser_populations}
 """Each study kind: its JSON, run on the executor given."""
 
 

@@ -190,8 +190,9 @@ def study_executor(workers: int | None, scheduler: str | None, dask_local: int |
     """A context giving the executor the options ask for: a Dask cluster (``--scheduler``,
     else ``$WINGVIZ_SCHEDULER`` unless ``--workers`` or ``--dask-local`` is given, or
     ``--dask-local N``: its dashboard URL printed on stderr), else ``workers`` local
-    processes (default: every CPU for ``every_cpu`` points or more). Bad options and an
-    unusable cluster are refused (exit 2); a cluster started here ends with the block."""
+    processes (default: every CPU for ``every_cpu`` points or more). Bad options (or Dask
+    missing) are refused at once, an unusable cluster when the context is entered (exit 2);
+    a cluster started here ends with the block."""
     import contextlib
     import os
 

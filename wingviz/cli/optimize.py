@@ -196,6 +196,7 @@ def optimize(
     for option, target in (("--out", out), ("--plot", plot)):
         if target and not Path(target).resolve().parent.is_dir():
             refuse(f"{option}: the folder of {target!r} does not exist")
+    backend = study_executor(workers, scheduler, dask_local, points=1, every_cpu=1)
     try:
         path = wing_path(wing)
         doc = WingDoc.load(path)
@@ -212,7 +213,7 @@ def optimize(
     err_console = Console(stderr=True)
     labels = {"scan": "scan", "gradient": "gradient runs"}
     try:
-        with study_executor(workers, scheduler, dask_local, points=1, every_cpu=1) as executor, \
+        with backend as executor, \
                 Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                          TimeElapsedColumn(), console=err_console, transient=True) as bar:
             tasks: dict[str, object] = {}

@@ -223,6 +223,7 @@ def sweep(
         skin = parts[1].strip()
         chosen_study = DamageLevel(DamageSite(tuple(int_list(parts[0], "--damage elements")), skin,
                                               tuple(int_list(parts[2], "--damage plies"))))
+    backend = study_executor(workers, scheduler, dask_local, len(values))   # checked now, run later
     if csv_path and not Path(csv_path).resolve().parent.is_dir():
         refuse(f"--csv: the folder of {csv_path!r} does not exist")
     path = wing_path(wing)
@@ -235,7 +236,7 @@ def sweep(
     err_console = Console(stderr=True)
     try:
         with stopping_on_sigterm(), \
-                study_executor(workers, scheduler, dask_local, len(values)) as executor, \
+                backend as executor, \
                 Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                          TimeElapsedColumn(), console=err_console, transient=True) as bar:
             task = bar.add_task(f"{markup(model.name)}: {chosen_study.column.rstrip(' °')}",
