@@ -14,18 +14,16 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
-from typing import ClassVar
 
 import pytest
 
 pytest.importorskip("distributed")
 
 import cloudpickle  # noqa: E402  (a dependency of distributed)
+import failing_study  # noqa: E402  (tests/: on the path, tests/conftest.py)
 
 from solver import DamageLevel, DamageSite, PlyRotation, load_wing, run_study, study_json  # noqa: E402
 from solver.studies.executor import LocalProcesses  # noqa: E402
-from solver.studies.variations import rotate_plies  # noqa: E402
 from wingviz import cluster  # noqa: E402
 from wingviz.cli.common import SCHEDULER_ENV  # noqa: E402
 from wingviz.samples import default_wing_path  # noqa: E402
@@ -125,28 +123,13 @@ def test_a_worker_killed_mid_study_still_gives_the_full_identical_result(dask, w
     assert pids[0] not in dask.client.run(os.getpid).values()
 
 
-@dataclass(frozen=True)
-class FailsOnWorkers(PlyRotation):
-    """A ply rotation the workers cannot analyse at ``bad`` [rad] (this process can: the
-    study's checks pass)."""
-
-    bad: float = 0.0
-    home: int = 0
-    kind: ClassVar[str] = "rotate"
-
-    def wing_at(self, wing, value):
-        if value == self.bad and os.getpid() != self.home:
-            raise FloatingPointError("cannot analyse this point")
-        return rotate_plies(wing, value)
-
-
 def test_a_failing_point_is_retried_then_reported_alone(dask, wing, local_results):
-    cloudpickle.register_pickle_by_value(sys.modules[__name__])   # workers cannot import tests
+    cloudpickle.register_pickle_by_value(failing_study)   # workers cannot import tests
     try:
-        result = run_study(wing, FailsOnWorkers(bad=ROTATIONS[5], home=os.getpid()), ROTATIONS,
-                           executor=dask)
+        result = run_study(wing, failing_study.FailsAway(bad=ROTATIONS[5], home=os.getpid()),
+                           ROTATIONS, executor=dask)
     finally:
-        cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
+        cloudpickle.unregister_pickle_by_value(failing_study)
     rows = study_json(result)["points"]
     assert [i for i, r in enumerate(rows) if "error" in r] == [5]
     assert rows[5]["error"] == "FloatingPointError: cannot analyse this point"

@@ -5,14 +5,12 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
-from typing import ClassVar
 
 import pytest
+from failing_study import FailsAway  # tests/: on the path (tests/conftest.py)
 
 from solver import PlyRotation, load_wing, run_study, study_json
 from solver.studies.executor import Failed, LocalProcesses, Serial, run_tasks
-from solver.studies.variations import rotate_plies
 from wingviz.samples import default_wing_path
 
 
@@ -49,35 +47,20 @@ def test_no_retry_reports_the_whole_chunk():
     assert out == [Failed("ArithmeticError: bad chunk [1.0, 2.0]")] * 2
 
 
-@dataclass(frozen=True)
-class FailsInWorkers(PlyRotation):
-    """Ply rotation that cannot be analysed at ``bad`` [rad] in any process but ``home`` (so
-    the study's checks, run at home, pass and its task fails where it runs)."""
-
-    bad: float = 0.0
-    home: int = 0
-    kind: ClassVar[str] = "rotate"
-
-    def wing_at(self, wing, value):
-        if value == self.bad and os.getpid() != self.home:
-            raise FloatingPointError("the worker cannot analyse this point")
-        return rotate_plies(wing, value)
-
-
 @pytest.mark.parametrize("executor", [Serial(), LocalProcesses(2)], ids=["serial", "local-2"])
 def test_a_point_that_fails_is_reported_alone_and_the_rest_is_complete(executor):
     wing = load_wing(default_wing_path())
     values = [math.radians(v) for v in (0, 30, 60, 90, 120)]
     home = -1 if isinstance(executor, Serial) else os.getpid()      # serial: it fails here too
-    study = FailsInWorkers(bad=values[2], home=home)
+    study = FailsAway(bad=values[2], home=home)
     if home == -1:
         with pytest.raises(FloatingPointError):
             run_study(wing, study, values, executor=executor)        # caught by the checks
         return
     result = run_study(wing, study, values, executor=executor)
     good = run_study(wing, PlyRotation(), values)
-    assert [p.error for p in result.points] == [None, None, "FloatingPointError: the worker "
-                                                "cannot analyse this point", None, None]
+    assert [p.error for p in result.points] == [None, None, "FloatingPointError: cannot analyse "
+                                                "this point", None, None]
     assert result.failed == (result.points[2],)
     assert [p for i, p in enumerate(result.points) if i != 2] == \
         [p for i, p in enumerate(good.points) if i != 2]
