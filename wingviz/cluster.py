@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import math
+import signal
 import threading
 import weakref
 from collections.abc import Iterator, Sequence
@@ -64,8 +65,6 @@ def dask_setup(worker) -> None:
     """Each worker of a cluster started here (this module is its ``preload``): one BLAS
     thread, and Ctrl-C left to the study's process, which cancels and closes the cluster
     (a terminal sends SIGINT to the whole process group)."""
-    import signal
-
     from solver.threads import limit_blas_threads
 
     limit_blas_threads()
@@ -189,20 +188,67 @@ def start_local(workers: int, dashboard: str = "127.0.0.1:8787") -> Iterator[Das
     this machine's loopback. Closed (its workers ended) when the block ends, however."""
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
-    with warnings_quiet():
-        cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                           host="127.0.0.1", dashboard_address=dashboard,
-                                           silence_logs=logging.ERROR, preload=[__name__])
-    try:
-        client = distributed.Client(cluster, set_as_default=False)
+    import dask
+
+    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+        _forkserver_deaf_to_ctrl_c()
+        before = _hold_stops()
         try:
-            yield DaskExecutor(client)
+            with warnings_quiet():
+                cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
+                                                   processes=True, host="127.0.0.1",
+                                                   dashboard_address=dashboard,
+                                                   silence_logs=logging.ERROR, preload=[__name__])
+        except BaseException:
+            _release_stops(before)
+            raise
+        try:
+            _release_stops(before)    # a Ctrl-C or SIGTERM while it started: acted on now
+            client = distributed.Client(cluster, set_as_default=False)
+            try:
+                yield DaskExecutor(client)
+            finally:
+                with contextlib.suppress(Exception):
+                    client.close()
         finally:
             with contextlib.suppress(Exception):
-                client.close()
+                cluster.close()
+
+
+def _forkserver_deaf_to_ctrl_c() -> None:
+    """Start the forkserver the workers are forked from (unless it runs already) with SIGINT
+    ignored: the workers it forks, restarted ones included, inherit that, so a Ctrl-C at the
+    terminal (sent to the whole process group) reaches only the study's process, even while
+    a worker starts."""
+    from multiprocessing import forkserver
+
+    from distributed.utils import get_mp_context
+
+    get_mp_context()                       # Dask's preload of the forkserver, set first
+    if threading.current_thread() is not threading.main_thread():
+        forkserver.ensure_running()
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        forkserver.ensure_running()
     finally:
-        with contextlib.suppress(Exception):
-            cluster.close()
+        signal.signal(signal.SIGINT, previous)
+
+
+_STOPS = (signal.SIGINT, signal.SIGTERM)
+
+
+def _hold_stops() -> set:
+    """Block Ctrl-C and SIGTERM in this thread (they stay pending) while the cluster starts:
+    the threads and worker processes it starts inherit the block, so the terminal's SIGINT
+    never reaches a worker half started (nor later: the workers also ignore it). The mask
+    before, for :func:`_release_stops`."""
+    return signal.pthread_sigmask(signal.SIG_BLOCK, _STOPS)
+
+
+def _release_stops(before: set) -> None:
+    """Unblock them: one that came meanwhile acts now (KeyboardInterrupt, Terminated)."""
+    signal.pthread_sigmask(signal.SIG_SETMASK, before)
 
 
 @contextlib.contextmanager

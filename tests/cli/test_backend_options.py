@@ -37,3 +37,15 @@ def test_local_workers_given_win_over_the_scheduler_of_the_environment():
                    env={SCHEDULER_ENV: "tcp://127.0.0.1:1"})
     assert run.returncode == 0, run.stderr
     assert "Dask" not in run.stderr
+
+
+def test_without_the_dask_extra_the_cluster_options_say_how_to_install_it(tmp_path):
+    blocked = tmp_path / "distributed"
+    blocked.mkdir()
+    (blocked / "__init__.py").write_text("raise ImportError(\"No module named 'distributed'\")\n")
+    path = os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")])
+    run = _wingviz("sweep", "goland", "--sweep-angle", "0:10:10", "--dask-local", "2",
+                   env={"PYTHONPATH": path})
+    assert run.returncode == 2 and run.stdout == ""
+    assert run.stderr.strip() == ("error: --dask-local needs Dask (No module named 'distributed'): "
+                                  'pip install "wingviz[dask]"')

@@ -7,6 +7,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -78,23 +79,32 @@ def test_ctrl_c_prints_one_line(sweep):
     assert lines == ["wingviz: sweep stopped (Ctrl-C); nothing written"]
 
 
-def test_ctrl_c_stops_a_sweep_on_a_dask_local_cluster_and_ends_its_workers():
-    """Issue 15: the workers ignore the terminal's SIGINT; the sweep cancels its tasks and
-    closes the cluster, printing only the dashboard line and the stop line."""
+@pytest.mark.parametrize("when", ["running", "starting"])
+def test_ctrl_c_stops_a_sweep_on_a_dask_local_cluster_and_ends_its_workers(when):
+    """Issue 15: the workers never see the terminal's SIGINT (forked from a forkserver that
+    ignores it, and held back while the cluster starts); the sweep cancels its tasks and
+    closes the cluster, printing only the stop line (and the dashboard line, once started)."""
     pytest.importorskip("distributed")
     args = [a if a != "--workers" else "--dask-local" for a in SWEEP]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
     try:
-        # the CLI, the resource tracker and two workers, then the first tasks
-        assert _wait(lambda: len(_session(proc.pid)) >= 4, timeout=60), _session(proc.pid)
-        time.sleep(2.0)
+        if when == "running":     # the cluster's line: it has started, the tasks are going
+            first = []
+            reader = threading.Thread(target=lambda: first.append(proc.stderr.readline()),
+                                      daemon=True)
+            reader.start()
+            reader.join(timeout=120)
+            assert first and first[0].startswith("Dask scheduler tcp://127.0.0.1:"), first
+            time.sleep(1.0)
+        else:                     # the CLI, the resource tracker, the forkserver: workers coming
+            assert _wait(lambda: len(_session(proc.pid)) >= 3, timeout=60), _session(proc.pid)
         os.killpg(proc.pid, signal.SIGINT)
         assert proc.wait(timeout=30) == 130
         assert _wait(lambda: _session(proc.pid) == [], timeout=15), _session(proc.pid)
-        lines = [line for line in proc.stderr.read().splitlines() if line.strip()]
-        assert len(lines) == 2 and lines[0].startswith("Dask scheduler tcp://127.0.0.1:")
-        assert lines[1] == "wingviz: sweep stopped (Ctrl-C); nothing written"
+        lines = [line for line in proc.stderr.read().splitlines()
+                 if line.strip() and not line.startswith("Dask scheduler tcp://127.0.0.1:")]
+        assert lines == ["wingviz: sweep stopped (Ctrl-C); nothing written"]
         assert proc.stdout.read() == ""
     finally:
         for pid in _session(proc.pid):

@@ -87,7 +87,7 @@ def test_results_on_the_cluster_are_identical_to_the_local_backend(dask, wing, l
     assert CASES[name](wing, dask) == local_results[name]
 
 
-def test_the_chunks_are_several_per_worker_and_the_task_is_scattered_once(dask, wing):
+def test_the_chunks_are_several_per_worker_the_task_scattered_once_results_streamed(dask, wing):
     chunks = dask.chunks(ROTATIONS)
     assert [v for c in chunks for v in c] == ROTATIONS
     assert len(chunks) == math.ceil(len(ROTATIONS) / math.ceil(len(ROTATIONS) / 8))
@@ -99,11 +99,15 @@ def test_the_chunks_are_several_per_worker_and_the_task_is_scattered_once(dask, 
         return original(data, **kw)
 
     dask.client.scatter = scatter
+    seen = []
     try:
-        _rotation_sweep(wing, dask)
+        run_study(wing, PlyRotation(), ROTATIONS, executor=dask,
+                  progress=lambda done, total: seen.append(done))
     finally:
         del dask.client.scatter
     assert events == [{"broadcast": True, "hash": False}]       # one scatter, to every worker
+    assert len(seen) == len(chunks) and seen == sorted(seen)    # streamed: one step a chunk
+    assert seen[-1] == len(ROTATIONS)
 
 
 def test_a_worker_killed_mid_study_still_gives_the_full_identical_result(dask, wing, local_results):
