@@ -9,6 +9,7 @@ import sys
 import time
 
 import pytest
+from test_sweep_signals import _session, _wait  # tests/cli: the sweep's processes
 
 SWEEP = [sys.executable, "-m", "wingviz", "sweep", "builtup_fsw", "--rotate-plies", "0:180:6",
          "--json"]
@@ -33,12 +34,18 @@ def _lines(path) -> int:
         return -1
 
 
-@pytest.mark.parametrize("workers, kill_after", [("1", 0), ("2", 8)],
-                         ids=["serial-as-the-file-appears", "2-workers-mid-study"])
+def _dask() -> list[str]:
+    pytest.importorskip("distributed")
+    return ["--dask-local", "2"]
+
+
+@pytest.mark.parametrize("backend, kill_after", [
+    (lambda: ["--workers", "1"], 0), (lambda: ["--workers", "2"], 8), (_dask, 5)],
+    ids=["serial-as-the-file-appears", "2-workers-mid-study", "dask-local-mid-study"])
 def test_a_sweep_killed_by_sigkill_resumes_to_the_identical_result(tmp_path, uninterrupted,
-                                                                    workers, kill_after):
+                                                                    backend, kill_after):
     path = tmp_path / "study.jsonl"
-    proc = subprocess.Popen(SWEEP + ["--workers", workers, "--checkpoint", str(path)],
+    proc = subprocess.Popen(SWEEP + backend() + ["--checkpoint", str(path)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)
     try:
@@ -49,6 +56,7 @@ def test_a_sweep_killed_by_sigkill_resumes_to_the_identical_result(tmp_path, uni
     finally:
         proc.wait(timeout=30)
     assert proc.returncode == -signal.SIGKILL, "the sweep finished before it was killed"
+    assert _wait(lambda: _session(proc.pid) == [], timeout=15), "a worker outlived the sweep"
     kept = max(_lines(path) - 1, 0)
     assert kept < POINTS
     resumed = _run(SWEEP + ["--workers", "1", "--resume", str(path)])
