@@ -7,6 +7,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -91,3 +92,37 @@ def test_ctrl_c_prints_one_line(sweep):
     assert _wait(lambda: _session(sweep.pid) == [], timeout=10), _session(sweep.pid)
     lines = [line for line in sweep.stderr.read().splitlines() if line.strip()]
     assert lines == ["wingviz: sweep stopped (Ctrl-C); nothing written"]
+
+
+@pytest.mark.parametrize("when", ["running", "starting"])
+def test_ctrl_c_stops_a_sweep_on_a_dask_local_cluster_and_ends_its_workers(when):
+    """Issue 15: the workers never see the terminal's SIGINT (forked from a forkserver that
+    ignores it, and held back while the cluster starts); the sweep cancels its tasks and
+    closes the cluster, printing only the stop line (and the dashboard line, once started)."""
+    pytest.importorskip("distributed")
+    args = [a if a != "--workers" else "--dask-local" for a in SWEEP]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        if when == "running":     # the cluster's line: it has started, the tasks are going
+            first = []
+            reader = threading.Thread(target=lambda: first.append(proc.stderr.readline()),
+                                      daemon=True)
+            reader.start()
+            reader.join(timeout=120)
+            assert first and first[0].startswith("Dask scheduler tcp://127.0.0.1:"), first
+            time.sleep(1.0)
+        else:                     # the CLI, the resource tracker, the forkserver: workers coming
+            assert _wait(lambda: len(_session(proc.pid)) >= 3, timeout=60), _session(proc.pid)
+        os.killpg(proc.pid, signal.SIGINT)
+        assert proc.wait(timeout=30) == 130
+        assert _wait(lambda: _session(proc.pid) == [], timeout=15), _session(proc.pid)
+        lines = [line for line in proc.stderr.read().splitlines()
+                 if line.strip() and not line.startswith("Dask scheduler tcp://127.0.0.1:")]
+        assert lines == ["wingviz: sweep stopped (Ctrl-C); nothing written"]
+        assert proc.stdout.read() == ""
+    finally:
+        for pid in _session(proc.pid):
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+        proc.wait(timeout=10)
