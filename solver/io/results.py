@@ -139,11 +139,12 @@ def study_json(result: StudyResult) -> dict:
 
 def _point_json(p: StudyPoint) -> dict:
     """What the tolerance map and the Monte Carlo give of each analysis: speeds (None: none
-    in range), the flutter mode and hump flag, and the damping margin."""
+    in range), the flutter mode and hump flag, and the damping margin; ``error`` (only on a
+    failed analysis, whose results are all None) says why it failed."""
     return {"divergence_speed_m_s": p.divergence_speed_m_s,
             "flutter_speed_m_s": p.flutter_speed_m_s, "critical": critical(p),
             "flutter_mode": p.flutter_mode, "flutter_hump": p.flutter_hump, "margin": p.margin,
-            "no_stiffness": p.no_stiffness}
+            "no_stiffness": p.no_stiffness, **({"error": p.error} if p.error is not None else {})}
 
 
 _POINT_UNITS = {"divergence_speed_m_s": "m/s", "flutter_speed_m_s": "m/s", "critical": "",
@@ -153,11 +154,12 @@ _POINT_UNITS = {"divergence_speed_m_s": "m/s", "flutter_speed_m_s": "m/s", "crit
 def tolerance_json(m: ToleranceMap) -> dict:
     """``wingviz tolerance --json``: the ``intact`` wing and one entry per site (element, ply
     1-based, in site order, with its ``rank``, 1 = worst), ``loss`` the fraction of
-    min(V_d, V_f) lost against intact (negative: gained)."""
+    min(V_d, V_f) lost against intact (negative: gained); a failed site has ``loss`` and
+    ``rank`` None and its ``error``."""
     rank = {r.site: i + 1 for i, r in enumerate(m.ranked())}
     sites = [{"element": r.site.element, "skin": r.site.skin, "ply": r.site.ply,
               "fraction": m.fraction, **_point_json(r.point), "speed_m_s": r.speed_m_s,
-              "loss": r.loss, "rank": rank[r.site]} for r in m.sites]
+              "loss": r.loss, "rank": rank.get(r.site)} for r in m.sites]
     return {"intact": {**_point_json(m.intact), "speed_m_s": m.intact_speed_m_s},
             "fraction": m.fraction, "max_speed_m_s": m.top_m_s, "sites": sites,
             "units": {**_POINT_UNITS, "element": "", "skin": "", "ply": "", "fraction": "1",
@@ -181,11 +183,13 @@ def robust_json(r: Robustness, quantiles=QUANTILES, below=()) -> dict:
              (("divergence_speed_m_s", r.divergence), ("flutter_speed_m_s", r.flutter),
               ("critical_speed_m_s", r.critical))}
     samples = [{"sample": i + 1, **_point_json(p)} for i, p in enumerate(r.points)]
+    # statistics are of the analysed samples: samples_count - failed_count of them
     return {"nominal": _point_json(r.nominal), "angle_sigma_deg": round(float(np.degrees(s.angle_sigma)), 9),
             "thickness_sigma": s.thickness_sigma, "seed": s.seed, "samples_count": len(samples),
+            "failed_count": len(r.failed),
             "max_speed_m_s": r.top_m_s, "statistics": stats, "samples": samples,
             "units": {**_POINT_UNITS, "angle_sigma_deg": "deg", "thickness_sigma": "1",
-                      "seed": "", "samples_count": "", "max_speed_m_s": "m/s",
+                      "seed": "", "samples_count": "", "failed_count": "", "max_speed_m_s": "m/s",
                       "critical_speed_m_s": "m/s", "mean": "m/s", "std": "m/s",
                       "standard_error": "m/s", "beyond_range": "", "quantiles": "m/s",
                       "below": "1 (probability; keys in m/s)", "sample": ""}}

@@ -16,7 +16,7 @@ import dataclasses
 import hashlib
 import json
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from solver.model import Wing
@@ -88,8 +88,8 @@ class Checkpoint:
     """An open checkpoint: the points it already holds (``done``, by index) and
     :meth:`record` to append more. Use :meth:`open`; close it (or use it as a context)."""
 
-    def __init__(self, path: Path, done: dict[int, StudyPoint], handle):
-        self.path, self.done, self._handle = path, done, handle
+    def __init__(self, path: Path, done: dict[int, StudyPoint], handle, of: dict):
+        self.path, self.done, self._handle, self._of = path, done, handle, of
 
     @classmethod
     def open(cls, path: str | os.PathLike, wing: Wing, study: Study, values: Sequence[float],
@@ -124,7 +124,7 @@ class Checkpoint:
         handle = open(path, "r+b" if path.exists() else "wb")  # noqa: SIM115 (closed by close())
         handle.truncate(end)                                  # a torn last line dropped
         handle.seek(end)
-        checkpoint = cls(path, done, handle)
+        checkpoint = cls(path, done, handle, want)
         if not lines:
             checkpoint._write([json.dumps(want)])
         return checkpoint
@@ -138,6 +138,13 @@ class Checkpoint:
         self._handle.write("".join(line + "\n" for line in lines).encode("utf-8"))
         self._handle.flush()
         os.fsync(self._handle.fileno())
+
+    def recorder(self, wing: Wing, study: Study, values: Sequence[float]) -> Checkpoint:
+        """This checkpoint as the :data:`Recorder` of the study it was opened for (ValueError
+        for another: its points would be misread)."""
+        if header(wing, study, values) != self._of:
+            raise ValueError(f"{self.path}: opened for another study than the one run")
+        return self
 
     def close(self) -> None:
         self._handle.close()
@@ -158,3 +165,21 @@ def run_checkpointed(wing: Wing, study: Study, values: Sequence[float],
         return run_study(wing, study, values, executor=executor, progress=progress)
     return run_study(wing, study, values, executor=executor, progress=progress,
                      done=dict(checkpoint.done), finished=checkpoint.record)
+
+
+Recorder = Callable[[Wing, Study, Sequence[float]], "Checkpoint | None"]
+"""Opens the checkpoint of a study (wing, study, values) before any work starts, or gives None."""
+
+
+def run_recorded(wing: Wing, study: Study, values: Sequence[float], recorder: Recorder | None,
+                 *, executor: Executor | None = None, progress: Progress | None = None
+                 ) -> StudyResult:
+    """:func:`run_checkpointed` on the checkpoint ``recorder`` opens for this study (None, or
+    a recorder giving None: no checkpoint), closed when the study ends, however it ends."""
+    checkpoint = recorder(wing, study, values) if recorder else None
+    try:
+        return run_checkpointed(wing, study, values, checkpoint, executor=executor,
+                                progress=progress)
+    finally:
+        if checkpoint is not None:
+            checkpoint.close()

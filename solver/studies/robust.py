@@ -37,8 +37,9 @@ from solver import rules
 from solver.analysis import Stages
 from solver.model import BoxSection, Laminate, PlateSection, Web, Wing
 from solver.rules import ModelError
+from solver.studies.checkpoint import Recorder, run_recorded
 from solver.studies.executor import Executor
-from solver.studies.study import Progress, StudyPoint, run_study
+from solver.studies.study import Progress, StudyPoint
 
 MAX_SAMPLES = 100_000
 """At most MAX_SAMPLES samples (one analysis each), checked before any is drawn."""
@@ -144,7 +145,8 @@ def _speeds(points: Sequence[StudyPoint], key: str) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Distribution:
-    """The sampled speeds [m/s] of one instability (+inf: none in range) and what they give."""
+    """The sampled speeds [m/s] of one instability (+inf: none in range) and what they give
+    (None throughout when there are no samples: every one failed)."""
 
     speeds: np.ndarray
 
@@ -156,16 +158,18 @@ class Distribution:
     def quantile(self, q: float) -> float | None:
         """The ``q`` quantile [m/s] (a sample's speed: the inverted empirical distribution);
         None when it falls beyond the range."""
+        if not len(self.speeds):
+            return None
         v = float(np.quantile(self.speeds, q, method="inverted_cdf"))
         return None if math.isinf(v) else v
 
-    def below(self, speed_m_s: float) -> float:
+    def below(self, speed_m_s: float) -> float | None:
         """The fraction of samples with a speed below ``speed_m_s``."""
-        return float(np.mean(self.speeds < speed_m_s))
+        return float(np.mean(self.speeds < speed_m_s)) if len(self.speeds) else None
 
     @property
     def mean(self) -> float | None:
-        return None if self.beyond_range else float(self.speeds.mean())
+        return None if self.beyond_range or not len(self.speeds) else float(self.speeds.mean())
 
     @property
     def std(self) -> float | None:
@@ -185,7 +189,7 @@ class Distribution:
 @dataclass(frozen=True)
 class Robustness:
     """The Monte Carlo of wing ``wing_name`` by ``scatter``: the ``nominal`` point (the wing as
-    given) and every sample's point (in sample order)."""
+    given) and every sample's point (in sample order; a failed one has ``error``)."""
 
     wing_name: str
     scatter: PlyScatter
@@ -194,12 +198,22 @@ class Robustness:
     top_m_s: float
 
     @property
+    def failed(self) -> list[StudyPoint]:
+        """The samples whose analysis failed (also when retried): left out of the statistics."""
+        return [p for p in self.points if p.error is not None]
+
+    @property
+    def analysed(self) -> list[StudyPoint]:
+        """The samples the statistics are of: every one whose analysis succeeded."""
+        return [p for p in self.points if p.error is None]
+
+    @property
     def divergence(self) -> Distribution:
-        return Distribution(_speeds(self.points, "divergence_speed_m_s"))
+        return Distribution(_speeds(self.analysed, "divergence_speed_m_s"))
 
     @property
     def flutter(self) -> Distribution:
-        return Distribution(_speeds(self.points, "flutter_speed_m_s"))
+        return Distribution(_speeds(self.analysed, "flutter_speed_m_s"))
 
     @property
     def critical(self) -> Distribution:
@@ -212,10 +226,13 @@ def check_samples(samples: int) -> int:
 
 
 def robustness(wing: Wing, scatter: PlyScatter, samples: int, *,
-               executor: Executor | None = None, progress: Progress | None = None) -> Robustness:
+               executor: Executor | None = None, progress: Progress | None = None,
+               recorder: Recorder | None = None) -> Robustness:
     """``samples`` samples of ``scatter`` of ``wing`` (see the module docstring), each an
-    analysis run by :func:`run_study` on ``executor`` with ``progress``."""
+    analysis run on ``executor`` with ``progress`` and, when ``recorder`` opens one, a
+    checkpoint (:func:`~solver.studies.checkpoint.run_recorded`)."""
     samples = check_samples(samples)
     nominal = StudyPoint.of(-1.0, Stages(size=1).analyze(wing))
-    result = run_study(wing, scatter, range(samples), executor=executor, progress=progress)
+    result = run_recorded(wing, scatter, [float(i) for i in range(samples)], recorder,
+                          executor=executor, progress=progress)
     return Robustness(wing.name, scatter, nominal, result.points, wing.analysis.max_speed)

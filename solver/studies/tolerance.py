@@ -27,8 +27,9 @@ from solver import rules
 from solver.analysis import Stages
 from solver.model import SKINS, Damage, Wing, element_sections, laminates
 from solver.rules import ModelError
+from solver.studies.checkpoint import Recorder, run_recorded
 from solver.studies.executor import Executor
-from solver.studies.study import Progress, StudyPoint, run_study
+from solver.studies.study import Progress, StudyPoint
 
 SKIN_GROUPS = {"top": ("top",), "bottom": ("bottom",), "webs": SKINS[2:],
                **{s: (s,) for s in SKINS[2:]}}
@@ -128,12 +129,13 @@ def critical(point: StudyPoint) -> str | None:
 @dataclass(frozen=True)
 class SiteResult:
     """One site of the map: its analysis ``point``, the speed it leaves [m/s] (see
-    :func:`counted_speed`) and its ``loss`` against intact (fraction; negative: a gain)."""
+    :func:`counted_speed`) and its ``loss`` against intact (fraction; negative: a gain); both
+    None when its analysis failed (``point.error`` says why)."""
 
     site: PlySite
     point: StudyPoint
-    speed_m_s: float
-    loss: float
+    speed_m_s: float | None
+    loss: float | None
 
     @property
     def critical(self) -> str | None:
@@ -155,9 +157,15 @@ class ToleranceMap:
 
     def ranked(self) -> list[SiteResult]:
         """The sites worst first (largest loss; losses equal to 1e-12, as mirror-image sites
-        are, in site order)."""
-        return sorted(self.sites, key=lambda r: (-round(r.loss, 12), r.site.element,
-                                                 SKINS.index(r.site.skin), r.site.ply))
+        are, in site order); failed sites are not ranked (:attr:`failed`)."""
+        return sorted((r for r in self.sites if r.loss is not None),
+                      key=lambda r: (-round(r.loss or 0.0, 12), r.site.element,
+                                     SKINS.index(r.site.skin), r.site.ply))
+
+    @property
+    def failed(self) -> list[SiteResult]:
+        """The sites whose analysis failed (also when retried), in site order."""
+        return [r for r in self.sites if r.loss is None]
 
     def worst(self, count: int = 5) -> list[SiteResult]:
         return self.ranked()[:count]
@@ -175,7 +183,8 @@ class ToleranceMap:
         elements = sorted({r.site.element for r in mine})
         grid = np.full((len(elements), max((r.site.ply for r in mine), default=0)), np.nan)
         for r in mine:
-            grid[elements.index(r.site.element), r.site.ply - 1] = r.loss
+            if r.loss is not None:
+                grid[elements.index(r.site.element), r.site.ply - 1] = r.loss
         return elements, grid
 
     def worst_by_laminate(self) -> dict[tuple[int, str], SiteResult]:
@@ -188,21 +197,22 @@ class ToleranceMap:
 
 def tolerance_map(wing: Wing, skins: Sequence[str] = DEFAULT_SKINS,
                   elements: Sequence[int] | None = None, fraction: float = 1.0, *,
-                  executor: Executor | None = None, progress: Progress | None = None
-                  ) -> ToleranceMap:
+                  executor: Executor | None = None, progress: Progress | None = None,
+                  recorder: Recorder | None = None) -> ToleranceMap:
     """The damage-tolerance map of ``wing`` (see the module docstring): every ply of
     :func:`ply_sites` (``skins``, ``elements``) losing ``fraction`` of its stiffness in turn,
-    each an analysis run by :func:`run_study` on ``executor`` with ``progress``."""
+    each an analysis run on ``executor`` with ``progress`` and, when ``recorder`` opens one,
+    a checkpoint (:func:`~solver.studies.checkpoint.run_recorded`)."""
     study = PlyLoss(ply_sites(wing, skins, elements), fraction)
     top = wing.analysis.max_speed
     intact = StudyPoint.of(-1.0, Stages(size=1).analyze(wing))
     base = counted_speed(intact, top)
     if base <= 0.0:
         raise ModelError("the wing as given has no stiffness: there is nothing to lose")
-    result = run_study(wing, study, range(len(study.sites)), executor=executor,
-                       progress=progress)
+    result = run_recorded(wing, study, [float(i) for i in range(len(study.sites))], recorder,
+                          executor=executor, progress=progress)
     sites = []
     for site, p in zip(study.sites, result.points):
-        v = counted_speed(p, top)
-        sites.append(SiteResult(site, p, v, 1.0 - v / base))
+        v = None if p.error is not None else counted_speed(p, top)
+        sites.append(SiteResult(site, p, v, None if v is None else 1.0 - v / base))
     return ToleranceMap(wing.name, study.fraction, top, intact, base, tuple(sites))

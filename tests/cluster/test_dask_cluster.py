@@ -3,8 +3,8 @@ identical to the local backend, also when a worker is killed mid-study; a failin
 reported alone; a stop cancels every task; the CLI on a running scheduler and on a cluster
 it starts. One cluster serves the module.
 
-Each study kind is one entry of ``CASES`` (name -> the study's JSON on an executor): a new
-study that takes an executor (tolerance maps, Monte Carlo) is one more entry."""
+Each study kind is one entry of ``CASES`` (name -> the study's JSON on an executor): sweeps,
+damage levels, the optimiser's populations, the tolerance map and the Monte Carlo."""
 from __future__ import annotations
 
 import json
@@ -55,8 +55,26 @@ def _optimiser_populations(wing, executor):
             "runs": [run.last.objective_m_s for run in r.runs], "notes": r.notes}
 
 
+def _tolerance_map(wing, executor):
+    """The damage-tolerance map of two elements' covers (16 sites)."""
+    from solver.io.results import tolerance_json
+    from solver.studies.tolerance import tolerance_map
+
+    return tolerance_json(tolerance_map(wing, ("top", "bottom"), (3, 7), executor=executor))
+
+
+def _monte_carlo(wing, executor):
+    """16 samples of 2° ply misalignment and 5 % thickness scatter."""
+    from solver.io.results import robust_json
+    from solver.studies.robust import PlyScatter, robustness
+
+    return robust_json(robustness(wing, PlyScatter(math.radians(2.0), 0.05, seed=3), 16,
+                                  executor=executor), below=(150.0,))
+
+
 CASES = {"rotation sweep": _rotation_sweep, "damage level": _damage_level,
-         "optimiser populations": _optimiser_populations}
+         "optimiser populations": _optimiser_populations, "tolerance map": _tolerance_map,
+         "Monte Carlo": _monte_carlo}
 """Each study kind: its JSON, run on the executor given."""
 
 

@@ -4,8 +4,23 @@ from __future__ import annotations
 
 import typer
 
-from wingviz.cli.common import command, load_wing, plot_path, refuse, wing_path
-from wingviz.cli.running import csv_cell, csv_folder, executor_for, report, with_progress
+from wingviz.cli.common import (
+    CHECKPOINT_OPTION,
+    DASK_LOCAL_OPTION,
+    RESUME_OPTION,
+    SCHEDULER_OPTION,
+    command,
+    load_wing,
+    open_checkpoint,
+    plot_path,
+    refuse,
+    say,
+    study_checkpoint,
+    study_executor,
+    wing_path,
+    workers_option,
+)
+from wingviz.cli.running import csv_cell, csv_folder, report, report_failures, run_with_progress
 
 CSV_COLUMNS = ("sample", "divergence_speed_m_s", "flutter_speed_m_s", "critical", "flutter_mode",
                "flutter_hump", "margin", "no_stiffness")
@@ -68,8 +83,10 @@ def robust_table(r, below: tuple[float, ...] = ()):
         t.add_row(f"{q:.0%} quantile", *[fmt(d.quantile(q)) for d in dists])
     t.add_row("beyond range", *[str(d.beyond_range) for d in dists])
     for v in below:
-        t.add_row(f"P(V < {v:g})", *[f"{d.below(v):.4f}" for d in dists])
-    t.caption = (f"beyond: no speed below {r.top_m_s:g} m/s · s.e.: standard error of the mean "
+        t.add_row(f"P(V < {v:g})", *[fmt(d.below(v), ".4f") for d in dists])
+    t.caption = ((f"[red]{len(r.failed)} samples failed[/red] (left out; their errors: --json) · "
+                  if r.failed else "")
+                 + f"beyond: no speed below {r.top_m_s:g} m/s · s.e.: standard error of the mean "
                  "(std/√N)")
     return t
 
@@ -81,9 +98,10 @@ def _write_csv(r, path: str) -> None:
 
     with open(path, "w", newline="", encoding="utf-8") as fh:
         writer = csv.writer(fh)
-        writer.writerow(CSV_COLUMNS)
+        columns = CSV_COLUMNS + (("error",) if r.failed else ())
+        writer.writerow(columns)
         for row in robust_json(r)["samples"]:
-            writer.writerow([csv_cell(row[c]) for c in CSV_COLUMNS])
+            writer.writerow([csv_cell(row[c]) if c != "error" else row.get(c, "") for c in columns])
 
 
 @command()
@@ -104,10 +122,14 @@ def robust(
     csv_path: str = typer.Option(None, "--csv", help="Also write every sample to this CSV file."),
     plot: str = typer.Option(None, "--plot",
                              help="Also draw the histograms of V_d and V_f (.png, .svg or .pdf)."),
-    workers: int = typer.Option(None, "--workers",
-                                help="Processes to use (default: every CPU for 16 samples or more)."),
+    workers: int = workers_option("every CPU for 16 samples or more"),
+    scheduler: str = SCHEDULER_OPTION,
+    dask_local: int = DASK_LOCAL_OPTION,
+    checkpoint: str = CHECKPOINT_OPTION,
+    resume: str = RESUME_OPTION,
 ) -> None:
-    """Monte Carlo robustness: V_d and V_f under random ply misalignment (and thickness scatter)."""
+    """Monte Carlo robustness: V_d and V_f under random ply misalignment (and thickness scatter).
+    Exit code 1 when the analysis of a sample failed (left out of the statistics)."""
     import math
 
     from solver.io.results import robust_json
@@ -127,6 +149,8 @@ def robust(
     speeds = _speeds(below, "--below")
     plot_path(plot)
     csv_folder(csv_path)
+    backend = study_executor(workers, scheduler, dask_local, samples)
+    saved = study_checkpoint(checkpoint, resume)
     path = wing_path(wing)
     model = load_wing(path)
     scatter = PlyScatter(math.radians(angle_sigma), thickness_sigma, seed)
@@ -134,12 +158,18 @@ def robust(
         scatter.wing_at(model, 0)
     except ModelError as err:
         refuse(f"{path}: {err}")
-    executor = executor_for(workers, samples)
-    r = with_progress("robust", f"{markup(model.name)}: samples", samples,
-                      lambda progress: robustness(model, scatter, samples, executor=executor,
-                                                  progress=progress))
+    recorded = open_checkpoint(saved, model, scatter, [float(i) for i in range(samples)])
+    r = run_with_progress("robust", f"{markup(model.name)}: samples", samples, backend, recorded,
+                          lambda executor, progress, recorder: robustness(
+                              model, scatter, samples, executor=executor, progress=progress,
+                              recorder=recorder))
+    if not r.analysed:
+        say(f"wingviz: the analysis failed at every sample (the first: {r.failed[0].error})",
+            err=True)
+        raise SystemExit(1)
     from wingviz.plots import robust_plot
 
     report(csv_path=csv_path, write_csv=lambda f: _write_csv(r, f), plot=plot,
            draw=lambda f: robust_plot(r, f, speeds), as_json=as_json,
            document=lambda: robust_json(r, below=speeds), table=lambda: robust_table(r, speeds))
+    report_failures(len(r.failed), samples, "samples", as_json)

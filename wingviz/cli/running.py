@@ -1,8 +1,8 @@
-"""Running a study from the command line: a progress bar on stderr, the executor for
-``--workers``, Ctrl-C and SIGTERM stopping it (and its workers) with nothing written."""
+"""Running a study from the command line: on the executor the backend options give, under
+a progress bar on stderr, recording a checkpoint when asked; Ctrl-C and SIGTERM stop it (and
+its workers), saying what was kept; failed points reported with exit code 1."""
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
 from typing import TypeVar
 
@@ -11,34 +11,44 @@ from wingviz.cli.common import refuse, say
 T = TypeVar("T")
 
 
-def executor_for(workers: int | None, points: int):
-    """The executor of ``--workers`` (default: every CPU for 16 points or more, as ``sweep``)."""
-    from solver.studies.executor import local
-
-    if workers is not None and workers < 1:
-        refuse(f"--workers: must be at least 1, not {workers}")
-    return local(workers or ((os.cpu_count() or 1) if points >= 16 else 1))
-
-
-def with_progress(command: str, description: str, total: int,
-                  work: Callable[[Callable[[int, int], None]], T]) -> T:
-    """``work(progress)`` under a progress bar of ``total`` points; a stop (Ctrl-C: exit 130,
-    SIGTERM: 143) says that ``command`` stopped and that nothing was written."""
+def run_with_progress(command: str, description: str, total: int, backend, checkpoint,
+                      work: Callable[..., T]) -> T:
+    """``work(executor, progress, recorder)`` in the ``backend`` context (from
+    :func:`~wingviz.cli.common.study_executor`) under a progress bar of ``total`` points;
+    ``recorder`` gives ``checkpoint`` (opened beforehand by
+    :func:`~wingviz.cli.common.open_checkpoint`, or None), closed at the end. A stop
+    (Ctrl-C: exit 130, SIGTERM: 143) says that ``command`` stopped and what was kept."""
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from solver.studies.executor import Terminated, stopping_on_sigterm
 
     try:
-        with stopping_on_sigterm(), Progress(
+        with stopping_on_sigterm(), backend as executor, Progress(
                 TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                 TimeElapsedColumn(), console=Console(stderr=True), transient=True) as bar:
             task = bar.add_task(description, total=total)
-            return work(lambda done, _total: bar.update(task, completed=done))
+            return work(executor, lambda done, _total: bar.update(task, completed=done),
+                        None if checkpoint is None else checkpoint.recorder)
     except (KeyboardInterrupt, Terminated) as stop:
         signal_name = "SIGTERM" if isinstance(stop, Terminated) else "Ctrl-C"
-        say(f"wingviz: {command} stopped ({signal_name}); nothing written", err=True)
+        kept = ("nothing written" if checkpoint is None else
+                f"the finished points are in {checkpoint.path}: --resume {checkpoint.path} continues")
+        say(f"wingviz: {command} stopped ({signal_name}); {kept}", err=True)
         raise SystemExit(143 if isinstance(stop, Terminated) else 130) from None
+    finally:
+        if checkpoint is not None:
+            checkpoint.close()
+
+
+def report_failures(failed: int, total: int, what: str, as_json: bool) -> None:
+    """Exit 1, saying so on stderr, when ``failed`` of ``total`` ``what`` (e.g. "points")
+    could not be analysed (the others are complete and already shown)."""
+    if failed:
+        say(f"wingviz: the analysis failed at {failed} of {total} {what} ("
+            + ('their "error" in the JSON says why' if as_json else "the notes say why")
+            + f"; the other {what} are complete)", err=True)
+        raise SystemExit(1)
 
 
 def csv_folder(path: str | None) -> None:

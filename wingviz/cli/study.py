@@ -21,6 +21,7 @@ from wingviz.cli.common import (
     wing_path,
     workers_option,
 )
+from wingviz.cli.running import report_failures, run_with_progress
 
 _SWEEP_MAX_POINTS = 10000
 NONE = "none"
@@ -184,7 +185,6 @@ def sweep(
     from pathlib import Path
 
     from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
     from rich.text import Text
 
     from solver import (
@@ -194,8 +194,7 @@ def sweep(
         SweepAngle,
         study_json,
     )
-    from solver.studies.checkpoint import run_checkpointed
-    from solver.studies.executor import Terminated, stopping_on_sigterm
+    from solver.studies.checkpoint import run_recorded
     from solver.studies.study import Study, check_study
     from wingviz.text import markup, plain
 
@@ -233,28 +232,10 @@ def sweep(
     except ValueError as err:
         refuse(f"{path}: {chosen[0]}: {err}")
     recorded = open_checkpoint(saved, model, chosen_study, values)
-    err_console = Console(stderr=True)
-    try:
-        with stopping_on_sigterm(), \
-                backend as executor, \
-                Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-                         TimeElapsedColumn(), console=err_console, transient=True) as bar:
-            task = bar.add_task(f"{markup(model.name)}: {chosen_study.column.rstrip(' °')}",
-                                total=len(values))
-            result = run_checkpointed(model, chosen_study, values, recorded, executor=executor,
-                                      progress=lambda done, total: bar.update(task, completed=done))
-    except (KeyboardInterrupt, Terminated) as stop:
-        signal_name = "SIGTERM" if isinstance(stop, Terminated) else "Ctrl-C"
-        kept = ("nothing written" if saved is None else
-                f"the finished points are in {saved[0]}: --resume {saved[0]} continues")
-        say(f"wingviz: sweep stopped ({signal_name}); {kept}", err=True)
-        raise SystemExit(143 if isinstance(stop, Terminated) else 130) from None
-    finally:
-        if recorded is not None:
-            recorded.close()
-    failed = (f"wingviz: the analysis failed at {len(result.failed)} of {len(values)} points ("
-              + ('their "error" in the JSON says why' if as_json else "the notes say why")
-              + "; the other points are complete)" if result.failed else None)
+    result = run_with_progress(
+        "sweep", f"{markup(model.name)}: {chosen_study.column.rstrip(' °')}", len(values),
+        backend, recorded, lambda executor, progress, recorder: run_recorded(
+            model, chosen_study, values, recorder, executor=executor, progress=progress))
     out = []
     try:
         if csv_path:
@@ -274,16 +255,11 @@ def sweep(
         typer.echo(json.dumps(study_json(result), indent=2))
         for line in out:
             say(line, err=True)
-        if failed:
-            say(failed, err=True)
-            raise SystemExit(1)
-        return
-    console = Console()
-    console.print(_sweep_table(result))
-    for line in _sweep_flags(result):
-        console.print(Text(f"note: {plain(line)}", style="yellow"))
-    for line in out:
-        say(line)
-    if failed:
-        say(failed, err=True)
-        raise SystemExit(1)
+    else:
+        console = Console()
+        console.print(_sweep_table(result))
+        for line in _sweep_flags(result):
+            console.print(Text(f"note: {plain(line)}", style="yellow"))
+        for line in out:
+            say(line)
+    report_failures(len(result.failed), len(values), "points", as_json)

@@ -4,8 +4,23 @@ from __future__ import annotations
 
 import typer
 
-from wingviz.cli.common import command, int_list, load_wing, plot_path, refuse, wing_path
-from wingviz.cli.running import csv_cell, csv_folder, executor_for, report, with_progress
+from wingviz.cli.common import (
+    CHECKPOINT_OPTION,
+    DASK_LOCAL_OPTION,
+    RESUME_OPTION,
+    SCHEDULER_OPTION,
+    command,
+    int_list,
+    load_wing,
+    open_checkpoint,
+    plot_path,
+    refuse,
+    study_checkpoint,
+    study_executor,
+    wing_path,
+    workers_option,
+)
+from wingviz.cli.running import csv_cell, csv_folder, report, report_failures, run_with_progress
 
 CSV_COLUMNS = ("rank", "element", "skin", "ply", "fraction", "divergence_speed_m_s",
                "flutter_speed_m_s", "critical", "flutter_mode", "flutter_hump", "margin", "loss")
@@ -39,10 +54,15 @@ def tolerance_table(m, count: int | None = None):
                   fmt(p.divergence_speed_m_s, ".2f"), fmt(p.flutter_speed_m_s, ".2f"),
                   {"divergence": "V_d", "flutter": "V_f"}.get(r.critical or "", "[dim]none[/dim]"),
                   fmt(p.flutter_mode, "d"), "yes" if p.flutter_hump else "",
-                  fmt(p.margin, ".2g"), f"{100 * r.loss:.3f}",
+                  fmt(p.margin, ".2g"), f"{100 * (r.loss or 0.0):.3f}",
                   style="yellow" if p.near_neutral or p.flutter_hump else None)
+    for r in m.failed:
+        t.add_row("", str(r.site.element), r.site.skin, str(r.site.ply),
+                  *["[red]failed[/red]"] + [""] * 6, style="red")
     t.caption = (f"intact: V_d {fmt(i.divergence_speed_m_s, '.2f')} m/s, V_f "
                  f"{fmt(i.flutter_speed_m_s, '.2f')} m/s · {len(shown)} of {len(ranked)} sites · "
+                 + (f"[red]{len(m.failed)} failed[/red] (their errors: --json) · " if m.failed else "")
+                 +
                  f"loss: of min(V_d, V_f) against intact, none in range counted as "
                  f"{m.top_m_s:g} m/s · margin: of the branch closest to instability below V_f")
     return t
@@ -53,12 +73,13 @@ def _write_csv(m, path: str) -> None:
 
     from solver.io.results import tolerance_json
 
-    rows = sorted(tolerance_json(m)["sites"], key=lambda row: row["rank"])
+    rows = sorted(tolerance_json(m)["sites"], key=lambda row: row["rank"] or len(m.sites) + 1)
+    columns = CSV_COLUMNS + (("error",) if m.failed else ())
     with open(path, "w", newline="", encoding="utf-8") as fh:
         writer = csv.writer(fh)
-        writer.writerow(CSV_COLUMNS)
+        writer.writerow(columns)
         for row in rows:
-            writer.writerow([csv_cell(row[c]) for c in CSV_COLUMNS])
+            writer.writerow([csv_cell(row[c]) if c != "error" else row.get(c, "") for c in columns])
 
 
 def parse_skins(text: str) -> tuple[str, ...]:
@@ -73,12 +94,15 @@ def parse_skins(text: str) -> tuple[str, ...]:
     return names
 
 
-def compute_map(model, path, skins=("top", "bottom"), elements=None, fraction: float = 1.0,
-                workers: int | None = None):
-    """The tolerance map of ``model`` (read from ``path``) under a progress bar on ``workers``
-    (see :func:`~wingviz.cli.running.executor_for`); bad sites refused with their option."""
+def compute_map(model, path, skins=("top", "bottom"), elements=None, fraction: float = 1.0, *,
+                workers: int | None = None, scheduler: str | None = None,
+                dask_local: int | None = None, saved=None):
+    """The tolerance map of ``model`` (read from ``path``) under a progress bar, where the
+    backend options put it (:func:`~wingviz.cli.common.study_executor`) and recording the
+    checkpoint ``saved`` (:func:`~wingviz.cli.common.study_checkpoint`) names; bad sites
+    refused with their option."""
     from solver.rules import ModelError
-    from solver.studies.tolerance import ply_sites, tolerance_map
+    from solver.studies.tolerance import PlyLoss, ply_sites, tolerance_map
     from wingviz.text import markup
 
     try:
@@ -86,10 +110,14 @@ def compute_map(model, path, skins=("top", "bottom"), elements=None, fraction: f
     except ModelError as err:
         option = "--skins" if err.key.startswith("skins") else "--elements"
         refuse(f"{path}: {option}: {err.message}")
-    executor = executor_for(workers, len(sites))
-    return with_progress("tolerance", f"{markup(model.name)}: ply sites", len(sites),
-                         lambda progress: tolerance_map(model, skins, elements, fraction,
-                                                        executor=executor, progress=progress))
+    backend = study_executor(workers, scheduler, dask_local, len(sites))
+    checkpoint = open_checkpoint(saved, model, PlyLoss(sites, fraction),
+                                 [float(i) for i in range(len(sites))])
+    return run_with_progress(
+        "tolerance", f"{markup(model.name)}: ply sites", len(sites), backend, checkpoint,
+        lambda executor, progress, recorder: tolerance_map(
+            model, skins, elements, fraction, executor=executor, progress=progress,
+            recorder=recorder))
 
 
 @command()
@@ -107,10 +135,14 @@ def tolerance(
     csv_path: str = typer.Option(None, "--csv", help="Also write the ranked sites to this CSV file."),
     plot: str = typer.Option(None, "--plot",
                              help="Also draw a heat map per cover (.png, .svg or .pdf)."),
-    workers: int = typer.Option(None, "--workers",
-                                help="Processes to use (default: every CPU for 16 sites or more)."),
+    workers: int = workers_option("every CPU for 16 sites or more"),
+    scheduler: str = SCHEDULER_OPTION,
+    dask_local: int = DASK_LOCAL_OPTION,
+    checkpoint: str = CHECKPOINT_OPTION,
+    resume: str = RESUME_OPTION,
 ) -> None:
-    """Damage-tolerance map: every ply of every chosen element and cover lost in turn, ranked."""
+    """Damage-tolerance map: every ply of every chosen element and cover lost in turn, ranked.
+    Exit code 1 when the analysis of a site failed (the other sites are all reported)."""
     from solver.io.results import tolerance_json
 
     if not 0.0 < fraction <= 1.0:
@@ -121,11 +153,15 @@ def tolerance(
     chosen = None if elements is None else int_list(elements, "--elements")
     plot_path(plot)
     csv_folder(csv_path)
+    study_executor(workers, scheduler, dask_local, 0)      # bad options refused before any work
+    saved = study_checkpoint(checkpoint, resume)
     path = wing_path(wing)
     model = load_wing(path)
-    m = compute_map(model, path, chosen_skins, chosen, fraction, workers)
+    m = compute_map(model, path, chosen_skins, chosen, fraction, workers=workers,
+                    scheduler=scheduler, dask_local=dask_local, saved=saved)
     from wingviz.plots import tolerance_plot
 
     report(csv_path=csv_path, write_csv=lambda f: _write_csv(m, f), plot=plot,
            draw=lambda f: tolerance_plot(m, f), as_json=as_json,
            document=lambda: tolerance_json(m), table=lambda: tolerance_table(m, top))
+    report_failures(len(m.failed), len(m.sites), "sites", as_json)
