@@ -49,7 +49,8 @@ def test_ply_rotation_json_has_the_contract_keys_and_stop_is_inclusive():
         assert p["rotation_deg"] == p["value"]
     for key in ("divergence_speed_m_s", "flutter_speed_m_s", "flutter_frequency_hz",
                 "divergence_mach", "flutter_mach", "margin"):
-        assert points[2][key] == pytest.approx(points[0][key], rel=1e-9)
+        a, b = points[0][key], points[2][key]            # None (e.g. no margin) at both or neither
+        assert (a is None and b is None) or b == pytest.approx(a, rel=1e-9), (key, a, b)
 
 
 def test_damage_study_json_in_fractions_with_lists_and_ranges():

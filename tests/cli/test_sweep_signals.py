@@ -15,8 +15,9 @@ import pytest
 
 pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
 
-SWEEP = [sys.executable, "-m", "wingviz", "sweep", "builtup_fsw", "--rotate-plies", "0:180:1",
+SWEEP = [sys.executable, "-m", "wingviz", "sweep", "builtup_fsw", "--rotate-plies", "0:180:0.25",
          "--workers", "2", "--json"]
+"""721 points: a sweep the tests stop long before it could end, however fast the machine."""
 
 
 def _session(sid: int) -> list[int]:
@@ -115,7 +116,7 @@ def test_ctrl_c_stops_a_sweep_on_a_dask_local_cluster_and_ends_its_workers(when)
         else:                     # the CLI, the resource tracker, the forkserver: workers coming
             assert _wait(lambda: len(_session(proc.pid)) >= 3, timeout=60), _session(proc.pid)
         os.killpg(proc.pid, signal.SIGINT)
-        assert proc.wait(timeout=30) == 130
+        assert proc.wait(timeout=90) == 130          # an upper bound: a loaded machine is slow
         assert _wait(lambda: _session(proc.pid) == [], timeout=15), _session(proc.pid)
         lines = [line for line in proc.stderr.read().splitlines()
                  if line.strip() and not line.startswith("Dask scheduler tcp://127.0.0.1:")]

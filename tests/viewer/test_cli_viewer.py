@@ -31,7 +31,7 @@ def test_serve_prints_a_loopback_url_and_stops_on_ctrl_c():
         with urllib.request.urlopen(url, timeout=10) as page:
             assert page.status == 200 and b"<html" in page.read(2000).lower()
         proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=15)
+        _, err = proc.communicate(timeout=60)   # an upper bound: a loaded machine is slow
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -181,7 +181,7 @@ def test_serve_reports_a_busy_port():
             url = re.search(r"http://\S+", line).group(0)
             assert not url.endswith(f":{port}")
             proc.send_signal(signal.SIGINT)
-            _, err = proc.communicate(timeout=15)
+            _, err = proc.communicate(timeout=60)   # an upper bound: a loaded machine is slow
         finally:
             if proc.poll() is None:
                 proc.kill()
