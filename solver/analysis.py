@@ -18,7 +18,7 @@ a density study builds the structure, the modes and the aerodynamic operator onc
 from __future__ import annotations
 
 from collections import OrderedDict
-from collections.abc import Callable, Hashable
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -159,12 +159,16 @@ def solve_divergence(operator: AeroOperator, structure: Structure, density: floa
 
 
 def solve_flutter(structure: Structure, modes: Modes, forces: GeneralizedForces, b_ref: float,
-                  density: float, options: AnalysisOptions
+                  density: float, options: AnalysisOptions,
+                  solution: fl.FlutterSolution | None = None
                   ) -> tuple[fl.FlutterSolution, Flutter | None, tuple[Note, ...]]:
-    """Stage 4b: flutter by V-g or p-k (``options.method``) on the modal basis."""
-    solve = fl.pk if options.method == "pk" else fl.vg
-    sol = solve(modes.frequencies_rad_s, forces, density, b_ref, v_max=options.max_speed,
-                structural_damping=options.structural_damping)
+    """Stage 4b: flutter by V-g or p-k (``options.method``) on the modal basis; ``solution``
+    is the method's solution when already solved (a batch of designs, :meth:`Stages.analyze_many`)."""
+    if solution is None:
+        solve = fl.pk if options.method == "pk" else fl.vg
+        solution = solve(modes.frequencies_rad_s, forces, density, b_ref,
+                         v_max=options.max_speed, structural_damping=options.structural_damping)
+    sol = solution
     flutter = _flutter_point(modes, sol, options.method)
     if flutter is None:
         note = Note("flutter", f"flutter: none below {options.max_speed:g} m/s in the "
@@ -341,12 +345,29 @@ class _Keys:
 
     @classmethod
     def of(cls, wing: Wing) -> _Keys:
-        structure = (wing.segments, wing.damage, wing.analysis.warping_correction,
-                     wing.analysis.box_theory)
-        modes = (structure, wing.analysis.modes)
+        structure = _Key((wing.segments, wing.damage, wing.analysis.warping_correction,
+                          wing.analysis.box_theory))
+        modes = _Key((structure, wing.analysis.modes))
         model = aero.aero_model(wing.aero.model)
-        geometry = (model.name, model.geometry_key(wing))
-        return cls(structure, modes, geometry, (geometry, structure), (geometry, modes))
+        geometry = _Key((model.name, model.geometry_key(wing)))
+        return cls(structure, modes, geometry, _Key((geometry, structure)),
+                   _Key((geometry, modes)))
+
+
+class _Key:
+    """A stage key that hashes its (deeply nested, frozen) value once."""
+
+    __slots__ = ("value", "_hash")
+
+    def __init__(self, value: Hashable):
+        self.value, self._hash = value, hash(value)
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __eq__(self, other: object) -> bool:
+        return (isinstance(other, _Key) and self._hash == other._hash
+                and (self.value is other.value or self.value == other.value))
 
 
 class Stages:
@@ -392,7 +413,36 @@ class Stages:
             self.modes(wing, keys).shapes))
 
     def analyze(self, wing: Wing) -> Analysis:
-        """Sections, natural modes, divergence (Eq. 25) and flutter (V-g or p-k) of ``wing``."""
+        """Sections, natural modes, divergence (Eq. 25) and flutter (V-g or p-k) of ``wing``:
+        :meth:`analyze_many` of one design."""
+        return self.analyze_many([wing])[0]
+
+    def analyze_many(self, wings: Sequence[Wing]) -> list[Analysis]:
+        """:meth:`analyze` of every wing of ``wings``, in order. The V-g problems of all the
+        wings with the same number of modes are solved as one batch
+        (:func:`~solver.stability.flutter.vg_many`: each design's answer is the one it has
+        alone); the stages before are each wing's own, shared through the memory of these
+        stages (a layup study builds its aerodynamic geometry once); p-k runs design by
+        design."""
+        fronts = [self._front(w) for w in wings]
+        batches: dict[int, list[int]] = {}
+        for n, f in enumerate(fronts):
+            if isinstance(f, _Front) and f.wing.analysis.method == "vg":
+                batches.setdefault(len(f.modes), []).append(n)
+        solutions: dict[int, fl.FlutterSolution] = {}
+        for members in batches.values():
+            fs = [f for f in (fronts[n] for n in members) if isinstance(f, _Front)]
+            found = fl.vg_many([f.modes.frequencies_rad_s for f in fs], [f.forces for f in fs],
+                               [f.wing.flow.density for f in fs], [f.b_ref for f in fs],
+                               v_max=[f.wing.analysis.max_speed for f in fs],
+                               structural_damping=[f.wing.analysis.structural_damping
+                                                   for f in fs])
+            solutions.update(zip(members, found))
+        return [f if isinstance(f, Analysis) else _finish(f, solutions.get(n))
+                for n, f in enumerate(fronts)]
+
+    def _front(self, wing: Wing) -> Analysis | _Front:
+        """Stages 1-4a of ``wing``, or its whole analysis when it has no stiffness."""
         opts = wing.analysis
         keys = _Keys.of(wing)
         resources.check_memory(wing.n_elements, opts.modes)
@@ -405,16 +455,35 @@ class Stages:
         summary = aero.aero_model(wing.aero.model).summary(self.geometry(wing, keys), wing)
         divergence, d_notes = solve_divergence(operator, structure, wing.flow.density,
                                                opts.max_speed)
-        forces = self.forces(wing, keys)
-        sol, flutter, f_notes = solve_flutter(structure, modes, forces, operator.b_ref,
-                                              wing.flow.density, opts)
-        a = validity.speed_of_sound(wing.flow)
-        margins, m_notes = solve_margins(modes, forces, operator.b_ref, wing.flow.density, opts,
-                                         sol, a)
-        notes = (structure.notes + summary.notes + d_notes + f_notes + m_notes
-                 + validity_notes(wing, divergence, flutter))
-        return Analysis(wing, structure.model, structure.sections, modes, divergence, flutter,
-                        sol, opts.method, notes, margins, a, summary)
+        return _Front(wing, structure, modes, self.forces(wing, keys), operator.b_ref, summary,
+                      divergence, d_notes)
+
+
+@dataclass(frozen=True)
+class _Front:
+    """What one wing's analysis has before its flutter solve."""
+
+    wing: Wing
+    structure: Structure
+    modes: Modes
+    forces: GeneralizedForces
+    b_ref: float
+    summary: AeroSummary
+    divergence: div.Divergence | None
+    d_notes: tuple[Note, ...]
+
+
+def _finish(f: _Front, solution: fl.FlutterSolution | None) -> Analysis:
+    """The analysis of ``f`` from its flutter ``solution`` (solved here if None)."""
+    wing, opts, structure, modes = f.wing, f.wing.analysis, f.structure, f.modes
+    sol, flutter, f_notes = solve_flutter(structure, modes, f.forces, f.b_ref, wing.flow.density,
+                                          opts, solution)
+    a = validity.speed_of_sound(wing.flow)
+    margins, m_notes = solve_margins(modes, f.forces, f.b_ref, wing.flow.density, opts, sol, a)
+    notes = (structure.notes + f.summary.notes + f.d_notes + f_notes + m_notes
+             + validity_notes(wing, f.divergence, flutter))
+    return Analysis(wing, structure.model, structure.sections, modes, f.divergence, flutter,
+                    sol, opts.method, notes, margins, a, f.summary)
 
 
 def analyze(wing: Wing, options: AnalysisOptions | None = None, **changes) -> Analysis:

@@ -187,6 +187,35 @@ class ModalStrips:
             out[lo:lo + step] = scale[lo:lo + step, None, None] * (test @ self._loads(c))
         return out
 
+    @classmethod
+    def stacked(cls, forces: list[ModalStrips]):
+        """Q of several modal bases on the same strips at once: a callable (design (c,),
+        k (c, p)) -> (c, p, m, m), the strip coefficients of every k computed together and
+        each design's strip loads tested with its own rows (chunked as :meth:`__call__`);
+        None when the forces are not all on the same strips."""
+        st = forces[0].strips
+        if any(f.strips is not st or f.rows.shape != forces[0].rows.shape for f in forces):
+            return None
+        rows = np.stack([f.rows for f in forces])                          # (d, 4, ns, m)
+        tests = np.stack([f._test for f in forces])                        # (d, m, 2 ns)
+        _, ns, m = forces[0].rows.shape
+
+        def evaluate(design: np.ndarray, k: np.ndarray) -> np.ndarray:
+            c, p = k.shape
+            coeff = st.coefficients(k.ravel()).reshape(8, c, p, ns)
+            scale = 2.0 * (k / st.b_ref) ** 2
+            out = np.empty((c, p, m, m), dtype=complex)
+            step = max(1, CHUNK_ENTRIES // (2 * ns * m * p))
+            for lo in range(0, c, step):
+                part = slice(lo, lo + step)
+                r = rows[design[part]]
+                loads = np.concatenate([np.einsum("jcps,cjsb->cpsb", coeff[:4, part], r),
+                                        np.einsum("jcps,cjsb->cpsb", coeff[4:, part], r)], axis=2)
+                out[part] = scale[part, :, None, None] * (tests[design[part]][:, None] @ loads)
+            return out
+
+        return evaluate
+
     def steady(self) -> np.ndarray:
         """Q(0) (m, m) per unit dynamic pressure."""
         m = self.rows.shape[2]

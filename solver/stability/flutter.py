@@ -15,11 +15,12 @@ Branches are followed by eigenvector correlation (MAC), not by sorting.
 """
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, fields
 
 import numpy as np
 from scipy.optimize import brentq, linear_sum_assignment
+from scipy.optimize.elementwise import find_minimum, find_root
 
 AeroFn = Callable[[np.ndarray], np.ndarray]
 """Maps reduced frequencies (nk,) to generalised aerodynamic matrices (nk, m, m): Q(k) per
@@ -81,17 +82,47 @@ class Crossing:
     set_aside: str = ""
 
 
+HUMP_PROBE = 0.02
+"""A branch's damping maximum within this of g_s on the k grid is refined on the branch: a
+narrow hump can cross g_s between two grid points."""
+
+
+@dataclass(frozen=True)
+class Peaks:
+    """Every interior local maximum of g along a V-g branch on the grid (speed at most
+    ``v_max``, frequency at least SLOW_BRANCH of the branch's natural frequency), refined
+    on the branch, and those the grid misses that the sets tracking a branch through an
+    unclear interval show: ``branch`` and grid ``index`` of each (the interval's start for
+    the latter), its ``damping`` g, ``frequency_rad_s``, ``speed_m_s`` and
+    ``reduced_frequency``, the ``sampled`` g it was refined from and the bracket ``lo`` <
+    ``hi`` in k (each (c,))."""
+
+    branch: np.ndarray
+    index: np.ndarray
+    damping: np.ndarray
+    frequency_rad_s: np.ndarray
+    speed_m_s: np.ndarray
+    reduced_frequency: np.ndarray
+    sampled: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+
+    def __getitem__(self, sel) -> Peaks:
+        return Peaks(*(getattr(self, f.name)[sel] for f in fields(self)))
+
+
 @dataclass(frozen=True)
 class FlutterSolution:
     """Curves, every crossing found (sorted by speed), for V-g the speed the branch whose
     frequency falls to zero tends to as k -> 0 (V-g's view of divergence), and ``vectors``
     (m, p, m): each branch's eigenvector at each curve point (what a refinement on a branch
-    starts from, :mod:`solver.stability.margins`)."""
+    starts from, :mod:`solver.stability.margins`); V-g's refined damping maxima ``peaks``."""
 
     curves: Curves
     crossings: tuple[Crossing, ...]
     divergence_speed: float | None
     vectors: np.ndarray
+    peaks: Peaks | None = None
 
     @property
     def critical(self) -> Crossing | None:
@@ -133,37 +164,128 @@ def _vg_eig(omega2: np.ndarray, aero: AeroFn, k: np.ndarray):
     return np.linalg.eig(D)
 
 
-def _vg_state(lam: np.ndarray, k, b_ref: float):
+def _vg_state(lam: np.ndarray, k, b_ref):
     """Frequency, damping and speed from V-g eigenvalues (NaN where Re λ <= 0)."""
     re = np.where(lam.real > 0, lam.real, np.nan)
     omega = 1.0 / np.sqrt(re)
     return omega, lam.imag / re, omega * b_ref / k
 
 
-def reduced_frequency_grid(omega: np.ndarray, b_ref: float, v_max: float, count: int = 200) -> np.ndarray:
-    """Log-spaced k from the lowest speeds of the highest mode down to far below the
-    slowest branch at ``v_max`` (the V-g k -> 0 limit), decreasing."""
+GRID_POINTS = 56
+"""Reduced frequencies of the V-g grid where crossings can be (about a third of the 200 the
+method used before its crossings and humps were refined by root-finding and maximisation)."""
+TAIL_POINTS = 8
+"""More below them, down to V-g's k -> 0 limit (the divergence branch's speed)."""
+
+
+def reduced_frequency_grid(omega: np.ndarray, b_ref: float, v_max: float,
+                           count: int | None = None) -> np.ndarray:
+    """Log-spaced k, decreasing: :data:`GRID_POINTS` from the lowest speeds of the highest
+    mode (0.5 % of ``v_max``) down to where every branch at ``v_max`` has fallen below
+    SLOW_BRANCH of the lowest natural frequency (no flutter crossing lies lower), then
+    :data:`TAIL_POINTS` more to far below the slowest branch at ``v_max`` (the V-g k -> 0
+    limit). ``count`` points log-spaced over the whole range instead, if given."""
     k_hi = omega.max() * b_ref / (0.005 * v_max)
     k_lo = min(1e-4, 0.01 * omega.min() * b_ref / v_max)
-    return np.geomspace(k_hi, k_lo, count)
+    if count is not None:
+        return np.geomspace(k_hi, k_lo, count)
+    k_mid = max(SLOW_BRANCH * omega.min() * b_ref / v_max, k_lo)
+    return np.concatenate([np.geomspace(k_hi, k_mid, GRID_POINTS),
+                           np.geomspace(k_mid, k_lo, TAIL_POINTS + 1)[1:]])
 
 
-def _follow(lam: np.ndarray, vec: np.ndarray) -> np.ndarray:
-    """Branch order (nk, m) of V-g eigen-sets: each set is matched to the next by MAC
-    (argmax, or a Hungarian assignment where the best matches collide) and the raw-to-raw
+MAC_CLEAR = 0.9
+"""Two successive V-g eigen-sets whose best correlations all reach this match unambiguously;
+where one does not (modes veering or crossing between grid points), the branches are
+followed through :data:`SUB_POINTS` more sets between them."""
+SUB_POINTS = 3
+
+
+def _steps(corr: np.ndarray) -> np.ndarray:
+    """Raw-to-raw maps (..., m) from correlations (..., m, m) of successive eigen-sets:
+    argmax, or a Hungarian assignment where the best matches collide."""
+    raw = np.argmax(corr, axis=-1)
+    collide = np.any(np.diff(np.sort(raw, axis=-1), axis=-1) == 0, axis=-1)
+    for at in zip(*np.nonzero(collide)):
+        raw[at] = linear_sum_assignment(-corr[at])[1]
+    return raw
+
+
+def _correlations(vec: np.ndarray) -> np.ndarray:
+    """|u_aᴴ u_b|² (..., p-1, m, m) of the unit eigenvectors of successive sets (..., p, m, m)."""
+    unit = vec / np.linalg.norm(vec, axis=-2, keepdims=True)
+    return np.abs(np.einsum("...kim,...kin->...kmn", unit[..., :-1, :, :].conj(),
+                            unit[..., 1:, :, :])) ** 2
+
+
+def _follow(p: VgProblem, k: np.ndarray, lam: np.ndarray, vec: np.ndarray
+            ) -> tuple[np.ndarray, _SubSets]:
+    """Branch order (d, nk, m) of the V-g eigen-sets of d designs (d, nk, m), (d, nk, m, m)
+    at ``k`` (d, nk): each set is matched to the next by MAC (:func:`_steps`; through
+    SUB_POINTS more sets where the match is not clear, :data:`MAC_CLEAR`) and the raw-to-raw
     maps are composed from the first set, ordered by frequency."""
-    unit = vec / np.linalg.norm(vec, axis=1, keepdims=True)
-    corr = np.abs(np.einsum("kim,kin->kmn", unit[:-1].conj(), unit[1:])) ** 2  # (nk-1, m, m)
-    raw = np.argmax(corr, axis=2)
-    collide = np.any(np.diff(np.sort(raw, axis=1), axis=1) == 0, axis=1)
-    for i in np.flatnonzero(collide):
-        raw[i] = linear_sum_assignment(-corr[i])[1]
-    order = np.argsort(-lam[0].real)
+    corr = _correlations(vec)                                          # (d, nk-1, m, m)
+    raw = _steps(corr)
+    unclear = np.any(np.max(corr, axis=3) < MAC_CLEAR, axis=2)
+    d, i = np.nonzero(unclear)
+    m = lam.shape[2]
+    sub = np.zeros((0, SUB_POINTS))
+    sub_lam = np.zeros((0, SUB_POINTS, m), complex)
+    sub_vec = np.zeros((0, SUB_POINTS, m, m), complex)
+    if len(d):
+        sub = np.geomspace(k[d, i], k[d, i + 1], SUB_POINTS + 2, axis=1)[:, 1:-1]
+        sub_lam, sub_vec = p.eig(d, sub)
+        chain = np.concatenate([vec[d, i][:, None], sub_vec, vec[d, i + 1][:, None]], axis=1)
+        fine = _steps(_correlations(chain))                            # (c, SUB + 1, m)
+        comp = fine[:, 0]
+        maps = []
+        for s in range(1, fine.shape[1]):
+            maps.append(comp)
+            comp = np.take_along_axis(fine[:, s], comp, axis=1)
+        raw[d, i] = comp
+        # the sub-sets in the order of the raw set at grid point i
+        at = np.stack(maps, axis=1)                                    # (c, SUB, m)
+        sub_lam = np.take_along_axis(sub_lam, at, axis=2)
+        sub_vec = np.take_along_axis(sub_vec, at[:, :, None, :], axis=3)
+    order = np.argsort(-lam[:, 0].real, axis=1)
     out = [order]
-    for step in raw:
-        order = step[order]
+    for step in np.moveaxis(raw, 1, 0):
+        order = np.take_along_axis(step, order, axis=1)
         out.append(order)
-    return np.array(out)
+    orders = np.stack(out, axis=1)
+    if len(d):                                                         # into branch order
+        o = orders[d, i]
+        sub_lam = np.take_along_axis(sub_lam, o[:, None, :], axis=2)
+        sub_vec = np.take_along_axis(sub_vec, o[:, None, None, :], axis=3)
+    return orders, _SubSets(d, i, sub, sub_lam, sub_vec)
+
+
+@dataclass(frozen=True)
+class _SubSets:
+    """The SUB_POINTS eigen-sets inside the unclear grid intervals (design ``design``, from
+    grid point ``index`` to the next) at ``k`` (c, s), in branch order: λ (c, s, m),
+    vectors (c, s, m, m)."""
+
+    design: np.ndarray
+    index: np.ndarray
+    k: np.ndarray
+    lam: np.ndarray
+    vec: np.ndarray
+
+
+def _pick(lam: np.ndarray, vec: np.ndarray, refs: np.ndarray):
+    """The eigenpair of each set (c, p, m), (c, p, m, m) that best correlates with its
+    reference vector ``refs`` (m, c): λ (c, p), vectors (c, p, m)."""
+    corr = np.abs(np.einsum("mc,cpmn->cpn", refs.conj(), vec)) ** 2
+    pick = np.argmax(corr / np.sum(np.abs(vec) ** 2, axis=2), axis=2)
+    lj = np.take_along_axis(lam, pick[..., None], 2)[..., 0]
+    vj = np.take_along_axis(vec, pick[:, :, None, None], 3)[..., 0]
+    return lj, vj
+
+
+def _damping(lam: np.ndarray) -> np.ndarray:
+    """g = Im λ / Re λ (NaN where Re λ <= 0)."""
+    return np.where(lam.real > 0, lam.imag / np.where(lam.real > 0, lam.real, 1.0), np.nan)
 
 
 def branch_excess(omega2, aero, ks, refs, target):
@@ -171,131 +293,299 @@ def branch_excess(omega2, aero, ks, refs, target):
     ``refs`` (m, c): g - ``target`` (c, p) (NaN where Re λ <= 0), λ (c, p), vectors (c, p, m)."""
     c, m = ks.shape[0], refs.shape[0]
     lam, vec = _vg_eig(omega2, aero, ks.ravel())
-    lam, vec = lam.reshape(c, -1, m), vec.reshape(c, -1, m, m)
-    corr = np.abs(np.einsum("mc,cpmn->cpn", refs.conj(), vec)) ** 2
-    pick = np.argmax(corr / np.sum(np.abs(vec) ** 2, axis=2), axis=2)
-    lj = np.take_along_axis(lam, pick[..., None], 2)[..., 0]
-    vj = np.take_along_axis(vec, pick[:, :, None, None], 3)[..., 0]
-    g = np.where(lj.real > 0, lj.imag / np.where(lj.real > 0, lj.real, 1.0), np.nan)
-    return g - target, lj, vj
+    lj, vj = _pick(lam.reshape(c, -1, m), vec.reshape(c, -1, m, m), refs)
+    return _damping(lj) - target, lj, vj
 
 
-def _refine(omega2, aero, lo, hi, g_lo, g_hi, refs, target, rounds=2, points=15):
-    """Where the branches of ``refs`` (m, c) reach g = ``target`` inside [lo, hi] (c,), all
-    crossings at once: ``rounds`` subdivisions into ``points`` + 1 parts (one batched eigen
-    solve each), then inverse cubic interpolation through the four nearest points.
-    Returns k (c,), λ (c,), vectors (m, c); k is NaN where the branch was lost."""
-    c = refs.shape[1]
-    rows = np.arange(c)
-
-    def evaluate(ks):
-        return branch_excess(omega2, aero, ks, refs, target)
-
-    for _ in range(rounds):
-        ks = lo[:, None] + (hi - lo)[:, None] * np.linspace(0, 1, points + 2)[None, 1:-1]
-        g = evaluate(ks)[0]
-        allk = np.concatenate([lo[:, None], ks, hi[:, None]], axis=1)
-        allg = np.concatenate([g_lo[:, None], g, g_hi[:, None]], axis=1)
-        change = allg[:, :-1] * allg[:, 1:] < 0
-        lost = ~change.any(axis=1)
-        i = np.argmax(change, axis=1)
-        lo, hi, g_lo, g_hi = allk[rows, i], allk[rows, i + 1], allg[rows, i], allg[rows, i + 1]
-    inner = (i >= 1) & (i <= points - 1)            # four distinct points around the root
-    near = np.clip(i[:, None] + np.arange(-1, 3), 0, points + 1)
-    kk, gg = np.take_along_axis(allk, near, 1), np.take_along_axis(allg, near, 1)
-    root = np.zeros(c)
-    with np.errstate(divide="ignore", invalid="ignore"):           # rejected below if so
-        for a in range(4):                                          # Lagrange at g = 0
-            term = kk[:, a].copy()
-            for b in range(4):
-                if b != a:
-                    term *= -gg[:, b] / (gg[:, a] - gg[:, b])
-            root += term
-    secant = lo - g_lo * (hi - lo) / (g_hi - g_lo)
-    ok = inner & np.all(np.isfinite(gg), axis=1) & (root > lo) & (root < hi)
-    root = np.where(ok, root, secant)
-    lost |= ~np.isfinite(root)                      # e.g. the bracket's g was NaN (Re λ <= 0)
-    _, lam, vec = evaluate(np.where(lost, lo, root)[:, None])
-    return np.where(lost, np.nan, root), lam[:, 0], vec[:, 0].T
+def elementwise(f: Callable[[np.ndarray, np.ndarray], np.ndarray]):
+    """``f(x, n)`` on flat arrays, called with the broadcast shapes scipy's elementwise
+    solvers use (``n``: the element's index)."""
+    def call(x, n):
+        shape = np.broadcast_shapes(np.shape(x), np.shape(n))
+        flat = f(np.broadcast_to(x, shape).ravel(), np.broadcast_to(n, shape).ravel())
+        return flat.reshape(shape)
+    return call
 
 
-HUMP_PROBE = 0.02
-"""A branch's damping peak within this of g_s on the k grid is probed more finely: a narrow
-hump can cross g_s between two grid points."""
+def maximise(f, x1, x2, x3, tolerances: dict, status: bool = False):
+    """The maximisers of ``f(x, n)`` (n: the element's index) bracketed by x1 < x2 < x3 (c,)
+    with f(x2) >= f(x1), f(x3), all at once (Chandrupatla's bracketing minimiser on -f); x2
+    where the refinement fails (and, with ``status``, which succeeded)."""
+    res = find_minimum(elementwise(lambda x, n: -f(x, n)), (x1, x2, x3),
+                       args=(np.arange(len(x2)),), tolerances=tolerances)
+    ok = np.asarray(res.success)
+    x = np.where(ok, res.x, x2)
+    return (x, ok) if status else x
 
 
-def _probe_humps(omega2, aero, k, excess, V, vec, v_max, g_s, points=16):
-    """Crossings hidden between grid points: at each local maximum of a branch's g - g_s
-    (nk, m) within ``HUMP_PROBE`` below zero, ``points`` sub-grid values on the two grid
-    intervals around it (one batched solve for all). Returns the brackets (lo, hi, g_lo,
-    g_hi), reference vectors (m, c) and branches (c,) of the sign changes found."""
-    mid = excess[1:-1]
-    peak = ((mid >= excess[:-2]) & (mid >= excess[2:]) & (mid < 0) & (mid > -HUMP_PROBE)
-            & (V[1:-1] <= v_max))
-    i, j = np.nonzero(peak)
-    i = i + 1
-    m = excess.shape[1]
-    empty = (np.zeros(0),) * 4 + (np.zeros((m, 0), complex), np.zeros(0, int))
-    if not len(i):
-        return empty
-    ks = np.geomspace(k[i + 1], k[i - 1], points, axis=1)[:, ::-1]     # decreasing, like k
-    refs = vec[i, :, j].T
-    sub = branch_excess(omega2, aero, ks, refs, g_s)[0]
-    change = sub[:, :-1] * sub[:, 1:] < 0
-    c, s = np.nonzero(change)
-    if not len(c):
-        return empty
-    return ks[c, s + 1], ks[c, s], sub[c, s + 1], sub[c, s], refs[:, c], j[c]
+PEAK_TOLERANCES = {"xatol": 1e-8, "fatol": 1e-12}
+"""Refinement of a damping maximum, in ln k (V-g) and g."""
+ROOT_TOLERANCES = {"xatol": 0.0, "xrtol": 1e-13, "fatol": 0.0}
+"""Refinement of a crossing g = g_s: k to 1e-13 (Chandrupatla's bracketing root finder)."""
+
+
+class ForceBatch:
+    """The generalised forces Q(k) of d designs, evaluated together: ``forces`` (d,), each
+    maps reduced frequencies (nk,) to (nk, m, m). A force type with a ``stacked(forces)``
+    class method returning a callable (design (c,), k (c, p)) -> (c, p, m, m) (or None when
+    it cannot, e.g. different geometries) is evaluated by it in one go; others design by
+    design."""
+
+    def __init__(self, forces: Sequence[AeroFn]):
+        self.forces = list(forces)
+        stack = getattr(type(self.forces[0]), "stacked", None)
+        same = all(type(f) is type(self.forces[0]) for f in self.forces)
+        self._stacked = stack(self.forces) if stack is not None and same else None
+
+    def __call__(self, design: np.ndarray, k: np.ndarray) -> np.ndarray:
+        """Q (c, p, m, m) of ``design`` (c,) at its reduced frequencies ``k`` (c, p)."""
+        if self._stacked is not None:
+            return self._stacked(design, k)
+        out = None
+        for d in np.unique(design):
+            rows = np.flatnonzero(design == d)
+            Q = self.forces[d](k[rows].ravel())
+            if out is None:
+                out = np.empty(k.shape + Q.shape[1:], dtype=complex)
+            out[rows] = Q.reshape(len(rows), k.shape[1], *Q.shape[1:])
+        assert out is not None
+        return out
+
+
+@dataclass(frozen=True)
+class VgProblem:
+    """The V-g problems of d designs of one modal size m: natural frequencies ``omega``
+    (d, m) [rad/s], their forces, ``density`` [kg/m³], ``b_ref`` [m], ``v_max`` [m/s] and
+    ``structural_damping`` g_s, each (d,)."""
+
+    omega: np.ndarray
+    forces: ForceBatch
+    density: np.ndarray
+    b_ref: np.ndarray
+    v_max: np.ndarray
+    structural_damping: np.ndarray
+
+    def eig(self, design: np.ndarray, k: np.ndarray):
+        """λ (c, p, m) and vectors (c, p, m, m) of Ω⁻² (I + A(k)) of ``design`` (c,) at
+        ``k`` (c, p), one batched solve."""
+        scale = self.density[design, None] * self.b_ref[design, None] ** 2 / (2.0 * k**2)
+        A = scale[..., None, None] * self.forces(design, k)
+        m = self.omega.shape[1]
+        return np.linalg.eig((np.eye(m) + A) / (self.omega[design] ** 2)[:, None, :, None])
+
+    def excess(self, design: np.ndarray, k: np.ndarray, refs: np.ndarray, target: np.ndarray):
+        """:func:`branch_excess` of each ``design`` (c,) at ``k`` (c, p), on the branch of
+        ``refs`` (m, c), less ``target`` (c,): g - target (c, p), λ (c, p), vectors (c, p, m)."""
+        lam, vec = self.eig(design, k)
+        lj, vj = _pick(lam, vec, refs)
+        return _damping(lj) - target[:, None], lj, vj
 
 
 def vg(omega: np.ndarray, Q: AeroFn, density: float, b_ref: float, *, v_max: float,
        structural_damping: float = 0.0, k_grid: np.ndarray | None = None) -> FlutterSolution:
     """The V-g method. ``omega`` (m,) natural frequencies [rad/s] of the modal basis, ``Q``
-    its generalised forces per unit dynamic pressure, ``density`` [kg/m³], ``b_ref`` [m]."""
-    aero = inertial_form(Q, density, b_ref)
-    omega2 = omega**2
-    k = reduced_frequency_grid(omega, b_ref, v_max) if k_grid is None else np.asarray(k_grid)
-    lam, vec = _vg_eig(omega2, aero, k)
-    m = len(omega)
-    orders = _follow(lam, vec)
-    lam = np.take_along_axis(lam, orders, axis=1)
-    vec = np.take_along_axis(vec, orders[:, None, :], axis=2)
-    w, g, V = _vg_state(lam, k[:, None], b_ref)                        # (nk, m)
+    its generalised forces per unit dynamic pressure, ``density`` [kg/m³], ``b_ref`` [m]:
+    :func:`vg_many` of one design."""
+    return vg_many([omega], [Q], [density], [b_ref], v_max=[v_max],
+                   structural_damping=[structural_damping], k_grid=k_grid)[0]
 
-    excess = g - structural_damping
-    a, b = excess[:-1], excess[1:]                                     # grid i and i + 1
-    sign_change = (a * b < 0) & (np.minimum(V[:-1], V[1:]) <= v_max)
-    i, j = np.nonzero(sign_change)
-    # brackets: every sign change of the grid, and those a probe finds inside narrow humps
-    lo, hi, g_lo, g_hi, refs = k[i + 1], k[i], b[i, j], a[i, j], vec[i, :, j].T
-    hidden = _probe_humps(omega2, aero, k, excess, V, vec, v_max, structural_damping)
-    lo, hi, g_lo, g_hi = (np.concatenate([x, y]) for x, y in zip((lo, hi, g_lo, g_hi), hidden[:4]))
-    refs, j = np.concatenate([refs, hidden[4]], axis=1), np.concatenate([j, hidden[5]])
-    crossings = []
-    if len(j):
-        kc, lc, vc = _refine(omega2, aero, lo, hi, g_lo, g_hi, refs, structural_damping)
-        for n in range(len(j)):
-            if not np.isfinite(kc[n]) or lc[n].real <= 0:
-                continue
-            wc = 1.0 / np.sqrt(lc[n].real)
-            if wc < SLOW_BRANCH * omega[j[n]] or wc * b_ref / kc[n] > v_max:
-                continue
-            # speed rises as k falls: an onset has the lower-k end (lo) unstable
-            onset = bool(g_lo[n] > 0)
-            if onset:
-                start = int(np.searchsorted(-k, -lo[n], side="left"))          # first k <= lo
-                rise = max(float(g_lo[n]), unstable_rise(excess[:, j[n]], start, 1))
-            else:
-                start = int(np.searchsorted(-k, -hi[n], side="right")) - 1     # last k >= hi
-                rise = max(float(g_hi[n]), unstable_rise(excess[:, j[n]], start, -1))
-            crossings.append(Crossing(float(wc * b_ref / kc[n]), float(wc), float(kc[n]), int(j[n]),
-                                      onset, vc[:, n], rise, resolution_reason(rise)))
-    crossings.sort(key=lambda c: c.speed_m_s)
 
-    slow = np.isfinite(w[-1]) & (w[-1] < 0.05 * omega)
-    div = float(np.min(V[-1][slow])) if slow.any() else None
-    curves = Curves("vg", V.T, g.T, w.T, np.broadcast_to(k, (m, len(k))).copy())
-    return FlutterSolution(curves, tuple(crossings), div, vec.transpose(2, 0, 1))
+def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[float],
+            b_ref: Sequence[float], *, v_max: Sequence[float],
+            structural_damping: Sequence[float], k_grid: np.ndarray | None = None
+            ) -> list[FlutterSolution]:
+    """The V-g method for d designs of one modal size m at once (each argument one entry
+    per design, as :func:`vg` takes them): every eigen-solve of every design's grid,
+    peaks and crossings is one batched solve. Each design's answer depends on its own data
+    only (its grid from its own frequencies, each refinement elementwise), so it is the
+    same in any batch.
+
+    On the grid (:func:`reduced_frequency_grid`, or ``k_grid``) branches are tracked by MAC;
+    every interior damping maximum is refined on its branch (:class:`Peaks`: the margins,
+    and humps narrower than the grid — a maximum within HUMP_PROBE below g_s whose refined
+    peak rises above it gives an onset and a recovery); every sign change of g - g_s is
+    converged by bracketed root-finding on the branch's damping in k."""
+    p = VgProblem(np.array(omega, dtype=float), ForceBatch(Q), np.array(density, dtype=float),
+                  np.array(b_ref, dtype=float), np.array(v_max, dtype=float),
+                  np.array(structural_damping, dtype=float))
+    nd, m = p.omega.shape
+    if k_grid is None:
+        k = np.array([reduced_frequency_grid(p.omega[d], p.b_ref[d], p.v_max[d])
+                      for d in range(nd)])
+    else:
+        k = np.broadcast_to(np.asarray(k_grid, dtype=float), (nd, len(k_grid))).copy()
+    lam, vec = p.eig(np.arange(nd), k)                                 # (d, nk, m[, m])
+    orders, subsets = _follow(p, k, lam, vec)
+    lam = np.take_along_axis(lam, orders, axis=2)
+    vec = np.take_along_axis(vec, orders[:, :, None, :], axis=3)
+    w, g, V = _vg_state(lam, k[:, :, None], p.b_ref[:, None, None])   # (d, nk, m)
+    where, peaks, peak_refs = _peaks(p, k, g, w, V, vec, subsets)
+    g_s = p.structural_damping
+    excess = g - g_s[:, None, None]
+
+    # brackets lo < hi in k: every sign change of g - g_s on the grid ...
+    a, b = excess[:, :-1], excess[:, 1:]                              # grid i and i + 1
+    with np.errstate(invalid="ignore"):
+        change = (a * b < 0) & (np.minimum(V[:, :-1], V[:, 1:]) <= p.v_max[:, None, None])
+    d, i, j = np.nonzero(change)
+    lo, hi, g_lo, g_hi = k[d, i + 1], k[d, i], b[d, i, j], a[d, i, j]
+    refs = vec[d, i, :, j].T
+    # ... and both sides of every hump that rises above g_s only between grid points
+    top = peaks.damping - g_s[where]
+    sampled = peaks.sampled - g_s[where]
+    with np.errstate(invalid="ignore"):
+        hidden = (sampled < 0) & (sampled > -HUMP_PROBE) & (top > 0)
+    hd, hp = where[hidden], peaks[hidden]
+    hk, hj, htop, below = hp.reduced_frequency, hp.branch, top[hidden], sampled[hidden]
+    hrefs = peak_refs[:, hidden]
+    d, j = np.concatenate([d, hd, hd]), np.concatenate([j, hj, hj])
+    lo = np.concatenate([lo, hp.lo, hk])                          # recovery, then onset
+    hi = np.concatenate([hi, hk, hp.hi])
+    g_lo = np.concatenate([g_lo, below, htop])
+    g_hi = np.concatenate([g_hi, htop, below])
+    refs = np.concatenate([refs, hrefs, hrefs], axis=1)
+    kc, lc, vc = _roots(p, d, lo, hi, refs)
+
+    crossings: list[list[Crossing]] = [[] for _ in range(nd)]
+    for n in range(len(d)):
+        dn, jn = int(d[n]), int(j[n])
+        if not np.isfinite(kc[n]) or lc[n].real <= 0:
+            continue
+        wc = 1.0 / np.sqrt(lc[n].real)
+        if wc < SLOW_BRANCH * p.omega[dn, jn] or wc * p.b_ref[dn] / kc[n] > p.v_max[dn]:
+            continue
+        # speed rises as k falls: an onset has the lower-k end (lo) unstable
+        onset = bool(g_lo[n] > 0)
+        if onset:
+            start = int(np.searchsorted(-k[dn], -lo[n], side="left"))        # first k <= lo
+            rise = max(float(g_lo[n]), unstable_rise(excess[dn, :, jn], start, 1))
+        else:
+            start = int(np.searchsorted(-k[dn], -hi[n], side="right")) - 1   # last k >= hi
+            rise = max(float(g_hi[n]), unstable_rise(excess[dn, :, jn], start, -1))
+        kn = float(kc[n])
+        if any(c.branch == jn and c.onset == onset and abs(c.reduced_frequency - kn) <= 1e-9 * kn
+               for c in crossings[dn]):
+            continue                   # the same crossing from two brackets of one maximum
+        crossings[dn].append(Crossing(float(wc * p.b_ref[dn] / kc[n]), float(wc), float(kc[n]),
+                                      jn, onset, vc[:, n], rise, resolution_reason(rise)))
+
+    out = []
+    for n in range(nd):
+        crossings[n].sort(key=lambda c: c.speed_m_s)
+        last = w[n, -1]
+        slow = np.isfinite(last) & (last < 0.05 * p.omega[n])
+        div = float(np.min(V[n, -1][slow])) if slow.any() else None
+        curves = Curves("vg", V[n].T, g[n].T, w[n].T,
+                        np.broadcast_to(k[n], (m, k.shape[1])).copy())
+        out.append(FlutterSolution(curves, tuple(crossings[n]), div,
+                                   vec[n].transpose(2, 0, 1), peaks[where == n]))
+    return out
+
+
+def _peaks(p: VgProblem, k: np.ndarray, g: np.ndarray, w: np.ndarray, V: np.ndarray,
+           vec: np.ndarray, subsets: _SubSets) -> tuple[np.ndarray, Peaks, np.ndarray]:
+    """Every interior local maximum of g along each tracked branch (d, nk, m) at speeds up
+    to the design's ``v_max`` and frequencies at least SLOW_BRANCH of the branch's natural
+    frequency — on the grid, or at a sub-set of an unclear interval that rises above both
+    its ends — refined on the branch (in ln k, bracketed by its neighbours, each picked by
+    correlation with the sampled maximum's vector), all designs at once. Returns the
+    design (c,) of each, the :class:`Peaks` and their reference vectors (m, c)."""
+    mid = g[:, 1:-1]
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(g[:, :-2]) & np.isfinite(mid) & np.isfinite(g[:, 2:])
+        peak = (ok & (mid > g[:, :-2]) & (mid >= g[:, 2:])
+                & (V[:, 1:-1] <= p.v_max[:, None, None])
+                & (w[:, 1:-1] >= SLOW_BRANCH * p.omega[:, None, :]))
+    d, i, j = np.nonzero(peak)
+    i = i + 1
+    refs = vec[d, i, :, j].T
+    # k falls along a V-g branch: the bracket runs from point i + 1 to i - 1
+    x1, x2, x3 = np.log(k[d, i + 1]), np.log(k[d, i]), np.log(k[d, i - 1])
+    sampled = g[d, i, j]
+    index = i
+    t = subsets
+    if len(t.design):
+        ws, gs, Vs = _vg_state(t.lam, t.k[:, :, None], p.b_ref[t.design, None, None])
+        ends = np.maximum(g[t.design, t.index], g[t.design, t.index + 1])     # (c, m)
+        with np.errstate(invalid="ignore"):
+            best = np.nanargmax(np.where(np.isfinite(gs), gs, -np.inf), axis=1)  # (c, m)
+            c_, j_ = np.nonzero(np.ones(ends.shape, bool))
+            s_ = best[c_, j_]
+            top = gs[c_, s_, j_]
+            dd = t.design[c_]
+            rise = ((top > ends[c_, j_]) & (Vs[c_, s_, j_] <= p.v_max[dd])
+                    & (ws[c_, s_, j_] >= SLOW_BRANCH * p.omega[dd, j_]))
+        c_, j_, s_ = c_[rise], j_[rise], s_[rise]
+        full = np.concatenate([k[t.design, t.index][:, None], t.k,
+                               k[t.design, t.index + 1][:, None]], axis=1)  # (c, s + 2)
+        d = np.concatenate([d, t.design[c_]])
+        j = np.concatenate([j, j_])
+        index = np.concatenate([index, t.index[c_]])
+        x1 = np.concatenate([x1, np.log(full[c_, s_ + 2])])
+        x2 = np.concatenate([x2, np.log(full[c_, s_ + 1])])
+        x3 = np.concatenate([x3, np.log(full[c_, s_])])
+        sampled = np.concatenate([sampled, gs[c_, s_, j_]])
+        refs = np.concatenate([refs, t.vec[c_, s_, :, j_].T], axis=1)
+    zero = np.zeros(len(d))
+    if not len(d):
+        return d, Peaks(j, index, zero, zero, zero, zero, zero, zero, zero), refs
+
+    def damping(x, n):
+        return p.excess(d[n], np.exp(x)[:, None], refs[:, n], zero[n])[0][:, 0]
+
+    found, ok = maximise(damping, x1, x2, x3, PEAK_TOLERANCES, status=True)
+    if not ok.all():
+        # a bracket too wide for the branch's vector to pick it all along: sampled on
+        # SUB_POINTS between the grid points (one solve), followed by MAC outward from the
+        # middle, then refined from the best sample
+        f = np.flatnonzero(~ok)
+        xs = np.linspace(x1[f], x3[f], SUB_POINTS + 2, axis=1)            # (c, s)
+        lam_s, vec_s = p.eig(d[f], np.exp(xs))
+        middle = (SUB_POINTS + 1) // 2
+        gs = np.full(xs.shape, np.nan)
+        vs = np.empty(xs.shape + (refs.shape[0],), complex)
+        for side in (range(middle, xs.shape[1]), range(middle, -1, -1)):
+            ref = refs[:, f]
+            for s in side:
+                lj, vj = _pick(lam_s[:, s:s + 1], vec_s[:, s:s + 1], ref)
+                gs[:, s], vs[:, s] = _damping(lj[:, 0]), vj[:, 0]
+                ref = vj[:, 0].T
+        best = np.clip(np.nanargmax(np.where(np.isfinite(gs), gs, -np.inf), axis=1), 1,
+                       SUB_POINTS)
+        rows = np.arange(len(f))
+        refs[:, f] = vs[rows, best].T
+        found[f] = maximise(lambda x, n: damping(x, f[n]), xs[rows, best - 1], xs[rows, best],
+                            xs[rows, best + 1], PEAK_TOLERANCES)
+    kp = np.exp(found)
+    gp, lam, _ = p.excess(d, kp[:, None], refs, zero)
+    re = lam[:, 0].real
+    wp = np.where(re > 0, 1.0 / np.sqrt(np.where(re > 0, re, 1.0)), np.nan)
+    return d, Peaks(j, index, gp[:, 0], wp, wp * p.b_ref[d] / kp, kp, sampled,
+                    np.exp(x1), np.exp(x3)), refs
+
+
+def _roots(p: VgProblem, design: np.ndarray, lo: np.ndarray, hi: np.ndarray, refs: np.ndarray):
+    """Where the branches of ``refs`` (m, c) reach g = g_s of their ``design`` (c,) inside
+    [lo, hi] (c,), all at once (Chandrupatla's bracketing root finder in k, each evaluation
+    picking the root that correlates with the reference vector). Returns k (c,), λ (c,),
+    vectors (m, c); k is NaN where the branch was lost (no sign change on re-solving, or
+    Re λ <= 0)."""
+    c = len(design)
+    if not c:
+        return np.zeros(0), np.zeros(0, complex), np.zeros((p.omega.shape[1], 0), complex)
+    g_s = p.structural_damping[design]
+
+    def excess(x, n):
+        return p.excess(design[n], x[:, None], refs[:, n], g_s[n])[0][:, 0]
+
+    with np.errstate(invalid="ignore"):
+        res = find_root(elementwise(excess), (lo, hi), args=(np.arange(c),),
+                        tolerances=ROOT_TOLERANCES)
+    root = np.asarray(res.x, dtype=float)
+    lost = ~np.asarray(res.success) | ~np.isfinite(root)
+    _, lam, vec = p.excess(design, np.where(lost, lo, root)[:, None], refs, g_s)
+    return np.where(lost, np.nan, root), lam[:, 0], vec[:, 0].T
+
 
 
 def pk_step(omega2, Q, density, b_ref, V, k, refs, g_s, tol=1e-9, iterations=60):

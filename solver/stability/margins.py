@@ -14,20 +14,20 @@ curves and branch vectors), whatever grid produced it.
 """
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize.elementwise import find_minimum
 
 from solver.stability.flutter import (
     G_RESOLUTION,
+    PEAK_TOLERANCES,
     SLOW_BRANCH,
     AeroFn,
     Crossing,
     FlutterSolution,
     branch_excess,
     inertial_form,
+    maximise,
     pk_step,
 )
 
@@ -77,23 +77,6 @@ def grid_maxima(solution: FlutterSolution, omega: np.ndarray, limit: float
     return j, i + 1
 
 
-def _elementwise(f: Callable[[np.ndarray, np.ndarray], np.ndarray]):
-    """``f(x, n)`` on flat arrays, called with the broadcast shapes find_minimum uses."""
-    def call(x, n):
-        shape = np.broadcast_shapes(np.shape(x), np.shape(n))
-        flat = f(np.broadcast_to(x, shape).ravel(), np.broadcast_to(n, shape).ravel())
-        return flat.reshape(shape)
-    return call
-
-
-def _maximise(f, x1, x2, x3, tolerances: dict) -> np.ndarray:
-    """The maximisers of ``f(x, n)`` (n: the element's index) bracketed by x1 < x2 < x3 (c,)
-    with f(x2) >= f(x1), f(x3); x2 where the refinement fails."""
-    res = find_minimum(_elementwise(lambda x, n: -f(x, n)), (x1, x2, x3),
-                       args=(np.arange(len(x2)),), tolerances=tolerances)
-    return np.where(np.asarray(res.success), res.x, x2)
-
-
 @dataclass(frozen=True)
 class BranchPoints:
     """Refined points on tracked branches (c,): damping g, frequency [rad/s], speed [m/s],
@@ -115,8 +98,8 @@ def vg_maxima(omega: np.ndarray, Q: AeroFn, density: float, b_ref: float, refs: 
     def damping(x, n):
         return branch_excess(omega2, aero, np.exp(x)[:, None], refs[:, n], 0.0)[0][:, 0]
 
-    k = np.exp(_maximise(damping, np.log(k1), np.log(k2), np.log(k3),
-                         {"xatol": 1e-8, "fatol": 1e-12}))
+    k = np.exp(maximise(damping, np.log(k1), np.log(k2), np.log(k3),
+                         PEAK_TOLERANCES))
     g, lam, _ = branch_excess(omega2, aero, k[:, None], refs, 0.0)
     re = lam[:, 0].real
     w = np.where(re > 0, 1.0 / np.sqrt(np.where(re > 0, re, 1.0)), np.nan)
@@ -139,7 +122,7 @@ def pk_maxima(omega: np.ndarray, Q: AeroFn, density: float, b_ref: float,
         p = solve(V, n)[0]
         return 2 * p.real / np.maximum(p.imag, 1e-300)
 
-    V = _maximise(damping, V1, V2, V3, {"xrtol": 1e-8, "fatol": 1e-12})
+    V = maximise(damping, V1, V2, V3, {"xrtol": 1e-8, "fatol": 1e-12})
     p, k, _ = solve(V, np.arange(len(V)))
     return BranchPoints(2 * p.real / np.maximum(p.imag, 1e-300), p.imag, V, k)
 
@@ -169,11 +152,21 @@ def _kept(found: BranchPoints, omega: np.ndarray, branches: np.ndarray, limit: f
 def vg_margins(omega: np.ndarray, Q: AeroFn, density: float, b_ref: float,
                solution: FlutterSolution, limit: float) -> tuple[Margin, ...]:
     """The least-stable point of every branch of a V-g ``solution`` (arguments as
-    :func:`~solver.stability.flutter.vg`) at speeds up to ``limit`` [m/s]."""
+    :func:`~solver.stability.flutter.vg`) at speeds up to ``limit`` [m/s]: of its refined
+    maxima (:class:`~solver.stability.flutter.Peaks`, found with the solution) those whose
+    grid point lies at most at ``limit``; refined here when the solution has none."""
     m = solution.curves.speed.shape[0]
     j, i = grid_maxima(solution, omega, limit)
     if not len(j):
         return tuple(Margin(b) for b in range(m))
+    peaks = solution.peaks
+    if peaks is not None:
+        V = solution.curves.speed[peaks.branch, peaks.index]
+        with np.errstate(invalid="ignore"):
+            sel = peaks[V <= limit]
+        found = BranchPoints(sel.damping, sel.frequency_rad_s, sel.speed_m_s,
+                             sel.reduced_frequency)
+        return _best(m, sel.branch, found, _kept(found, omega, sel.branch, limit))
     k = solution.curves.reduced_frequency
     # k falls along a V-g branch: the bracket runs from point i + 1 to i - 1
     found = vg_maxima(omega, Q, density, b_ref, solution.vectors[j, i].T,
@@ -204,6 +197,12 @@ def hump_peak(method: str, omega: np.ndarray, Q: AeroFn, density: float, b_ref: 
     narrower than the grid, from their middle); arguments as
     :func:`~solver.stability.flutter.vg`."""
     c, j = solution.curves, onset.branch
+    if method == "vg" and solution.peaks is not None:     # the maxima refined with the solution
+        p = solution.peaks
+        inside = ((p.branch == j) & (p.reduced_frequency > recovery.reduced_frequency)
+                  & (p.reduced_frequency < onset.reduced_frequency))
+        if inside.any():
+            return float(p.damping[inside].max())
     # the bracket in the method's own variable: p-k's speed, V-g's k (which falls with speed)
     x = c.speed[j] if method == "pk" else c.reduced_frequency[j]
     lo, hi = ((onset.speed_m_s, recovery.speed_m_s) if method == "pk"

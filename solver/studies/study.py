@@ -177,7 +177,8 @@ class StudyResult:
 
 class StudyTask:
     """The points of some values of a study of ``wing`` (the unit of work an executor runs),
-    sharing one :class:`~solver.analysis.Stages` across the values it is given."""
+    sharing one :class:`~solver.analysis.Stages` across the values it is given and solving
+    their flutter problems as one batch (:meth:`~solver.analysis.Stages.analyze_many`)."""
 
     def __init__(self, wing: Wing, study: Study):
         self.wing, self.study = wing, study
@@ -189,8 +190,8 @@ class StudyTask:
     def __call__(self, values: Sequence[float]) -> list[StudyPoint]:
         if self._stages is None:
             self._stages = Stages()
-        return [StudyPoint.of(v, self._stages.analyze(self.study.wing_at(self.wing, v)))
-                for v in values]
+        wings = [self.study.wing_at(self.wing, v) for v in values]
+        return [StudyPoint.of(v, a) for v, a in zip(values, self._stages.analyze_many(wings))]
 
 
 def check_study(wing: Wing, study: Study, values: Sequence[float]) -> None:

@@ -8,7 +8,7 @@ import pytest
 from rich.console import Console
 
 from solver import AnalysisOptions, DamageLevel, DamageSite, analysis_json, run_study, study_json
-from solver.analysis import analyze
+from solver.analysis import Stages, analyze
 from solver.io.wingfile import load_wing
 from solver.stability import flutter as fl
 from solver.stability import margins as mg
@@ -69,12 +69,21 @@ def test_original_default_wing_branch_2_as_the_issue_states(original):
     m = vg.margins[1]
     assert m.mode == 2 and m.damping == pytest.approx(-0.000227, abs=5e-6)
     assert m.speed_m_s == pytest.approx(583.7, abs=0.5)
-    c = vg.flutter_curves
-    j, i = mg.grid_maxima(vg.solution, vg.modes.frequencies_rad_s, vg.flutter.speed_m_s)
+    # on the 200-point grid the solver used before its grid was coarsened: the same refined
+    # point, from a grid maximum well below it
+    w, stages = vg.wing, Stages()
+    omega, Q, b_ref = vg.modes.frequencies_rad_s, stages.forces(w), stages.operator(w).b_ref
+    k200 = fl.reduced_frequency_grid(omega, b_ref, w.analysis.max_speed, count=200)
+    dense = fl.vg(omega, Q, w.flow.density, b_ref, v_max=w.analysis.max_speed, k_grid=k200)
+    c = dense.curves
+    j, i = mg.grid_maxima(dense, omega, vg.flutter.speed_m_s)
     (on_grid,) = i[j == 1]                            # branch 2's interior maximum on the grid
     assert c.damping[1, on_grid] == pytest.approx(-0.000905, abs=5e-6)
     assert c.damping[1, on_grid] < m.damping
     assert c.speed[1, on_grid] == pytest.approx(576.7, abs=0.5)
+    again = mg.vg_margins(omega, Q, w.flow.density, b_ref, dense, vg.flutter.speed_m_s)[1]
+    assert again.damping == pytest.approx(m.damping, abs=1e-9)
+    assert again.speed_m_s == pytest.approx(m.speed_m_s, rel=1e-7)
     p = pk.margins[1]
     assert p.damping == pytest.approx(-0.000398, abs=5e-6) and p.speed_m_s == pytest.approx(583.7, abs=0.5)
     for a, level in ((vg, "g_s = 0"), (pk, "g = 0")):
@@ -101,8 +110,11 @@ def test_margins_lie_below_the_critical_speed_and_on_their_branches(original):
             if m.damping is None:
                 continue
             assert m.speed_m_s < a.flutter.speed_m_s
-            # refined: at least as high as every curve point near it on its branch
-            near = (np.abs(c.speed[m.branch] - m.speed_m_s) < 20) & np.isfinite(c.damping[m.branch])
+            # refined: at least as high as every curve point near it on its branch (within
+            # 20 m/s, and the two nearest whatever the grid's spacing)
+            gap = np.where(np.isfinite(c.damping[m.branch]),
+                           np.abs(c.speed[m.branch] - m.speed_m_s), np.inf)
+            near = (gap < 20) | (gap <= np.sort(gap)[1])
             assert m.damping >= c.damping[m.branch][near].max() - 1e-9
 
 
