@@ -194,7 +194,7 @@ def reduced_frequency_grid(omega: np.ndarray, b_ref: float, v_max: float,
                            np.geomspace(k_mid, k_lo, TAIL_POINTS + 1)[1:]])
 
 
-MAC_CLEAR = 0.9
+MAC_CLEAR = 0.97
 """Two successive V-g eigen-sets whose best correlations all reach this match unambiguously;
 where one does not (modes veering or crossing between grid points), the branches are
 followed through :data:`SUB_POINTS` more sets between them."""
@@ -486,36 +486,40 @@ def _peaks(p: VgProblem, k: np.ndarray, g: np.ndarray, w: np.ndarray, V: np.ndar
            vec: np.ndarray, subsets: _SubSets) -> tuple[np.ndarray, Peaks, np.ndarray]:
     """Every interior local maximum of g along each tracked branch (d, nk, m) at speeds up
     to the design's ``v_max`` and frequencies at least SLOW_BRANCH of the branch's natural
-    frequency — on the grid, or at a sub-set of an unclear interval that rises above both
-    its ends — refined on the branch (in ln k, bracketed by its neighbours, each picked by
+    frequency — among the grid points and the sub-sets of the unclear intervals, each
+    against its nearest samples — refined on the branch (in ln k, bracketed by its neighbours, each picked by
     correlation with the sampled maximum's vector), all designs at once. Returns the
     design (c,) of each, the :class:`Peaks` and their reference vectors (m, c)."""
-    mid = g[:, 1:-1]
+    t = subsets
+    ws, gs, Vs = _vg_state(t.lam, t.k[:, :, None], p.b_ref[t.design, None, None])
+    # each grid point's nearest samples in k: the grid's neighbours, or the sub-sets of an
+    # unclear interval next to it
+    left, right = np.full(g.shape, np.nan), np.full(g.shape, np.nan)
+    k_left, k_right = np.full(k.shape, np.nan), np.full(k.shape, np.nan)
+    left[:, 1:], k_left[:, 1:] = g[:, :-1], k[:, :-1]
+    right[:, :-1], k_right[:, :-1] = g[:, 1:], k[:, 1:]
+    if len(t.design):
+        right[t.design, t.index], k_right[t.design, t.index] = gs[:, 0], t.k[:, 0]
+        left[t.design, t.index + 1], k_left[t.design, t.index + 1] = gs[:, -1], t.k[:, -1]
     with np.errstate(invalid="ignore"):
-        ok = np.isfinite(g[:, :-2]) & np.isfinite(mid) & np.isfinite(g[:, 2:])
-        peak = (ok & (mid > g[:, :-2]) & (mid >= g[:, 2:])
-                & (V[:, 1:-1] <= p.v_max[:, None, None])
-                & (w[:, 1:-1] >= SLOW_BRANCH * p.omega[:, None, :]))
+        peak = (np.isfinite(left) & np.isfinite(g) & np.isfinite(right)
+                & (g > left) & (g >= right) & (V <= p.v_max[:, None, None])
+                & (w >= SLOW_BRANCH * p.omega[:, None, :]))
     d, i, j = np.nonzero(peak)
-    i = i + 1
     refs = vec[d, i, :, j].T
-    # k falls along a V-g branch: the bracket runs from point i + 1 to i - 1
-    x1, x2, x3 = np.log(k[d, i + 1]), np.log(k[d, i]), np.log(k[d, i - 1])
+    # k falls along a V-g branch: the bracket runs from the right neighbour to the left
+    x1, x2, x3 = np.log(k_right[d, i]), np.log(k[d, i]), np.log(k_left[d, i])
     sampled = g[d, i, j]
     index = i
-    t = subsets
-    if len(t.design):
-        ws, gs, Vs = _vg_state(t.lam, t.k[:, :, None], p.b_ref[t.design, None, None])
-        ends = np.maximum(g[t.design, t.index], g[t.design, t.index + 1])     # (c, m)
+    if len(t.design):                  # and the maxima among an unclear interval's sub-sets
+        seq = np.concatenate([g[t.design, t.index][:, None], gs,
+                              g[t.design, t.index + 1][:, None]], axis=1)   # (c, s + 2, m)
         with np.errstate(invalid="ignore"):
-            best = np.nanargmax(np.where(np.isfinite(gs), gs, -np.inf), axis=1)  # (c, m)
-            c_, j_ = np.nonzero(np.ones(ends.shape, bool))
-            s_ = best[c_, j_]
-            top = gs[c_, s_, j_]
-            dd = t.design[c_]
-            rise = ((top > ends[c_, j_]) & (Vs[c_, s_, j_] <= p.v_max[dd])
-                    & (ws[c_, s_, j_] >= SLOW_BRANCH * p.omega[dd, j_]))
-        c_, j_, s_ = c_[rise], j_[rise], s_[rise]
+            inner = (np.isfinite(seq[:, :-2]) & np.isfinite(gs) & np.isfinite(seq[:, 2:])
+                     & (gs > seq[:, :-2]) & (gs >= seq[:, 2:])
+                     & (Vs <= p.v_max[t.design, None, None])
+                     & (ws >= SLOW_BRANCH * p.omega[t.design, None, :]))
+        c_, s_, j_ = np.nonzero(inner)
         full = np.concatenate([k[t.design, t.index][:, None], t.k,
                                k[t.design, t.index + 1][:, None]], axis=1)  # (c, s + 2)
         d = np.concatenate([d, t.design[c_]])

@@ -156,9 +156,6 @@ def vg_margins(omega: np.ndarray, Q: AeroFn, density: float, b_ref: float,
     maxima (:class:`~solver.stability.flutter.Peaks`, found with the solution) those whose
     grid point lies at most at ``limit``; refined here when the solution has none."""
     m = solution.curves.speed.shape[0]
-    j, i = grid_maxima(solution, omega, limit)
-    if not len(j):
-        return tuple(Margin(b) for b in range(m))
     peaks = solution.peaks
     if peaks is not None:
         V = solution.curves.speed[peaks.branch, peaks.index]
@@ -167,6 +164,9 @@ def vg_margins(omega: np.ndarray, Q: AeroFn, density: float, b_ref: float,
         found = BranchPoints(sel.damping, sel.frequency_rad_s, sel.speed_m_s,
                              sel.reduced_frequency)
         return _best(m, sel.branch, found, _kept(found, omega, sel.branch, limit))
+    j, i = grid_maxima(solution, omega, limit)
+    if not len(j):
+        return tuple(Margin(b) for b in range(m))
     k = solution.curves.reduced_frequency
     # k falls along a V-g branch: the bracket runs from point i + 1 to i - 1
     found = vg_maxima(omega, Q, density, b_ref, solution.vectors[j, i].T,
