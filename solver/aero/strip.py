@@ -43,14 +43,21 @@ class Strips:
     shape: np.ndarray
     b_ref: float
 
+    def __post_init__(self) -> None:
+        # checked once here, so that the coefficients in the solvers' loops need not be
+        theory.check_strips(self.b, self.a, self.a_c, self.lift_slope, self.sweep)
+
     def local_reduced_frequency(self, k) -> np.ndarray:
         """k_loc = k (b / b_ref) / cos Λ for wing reduced frequencies ``k`` (nk,) -> (nk, ns)."""
         return np.asarray(k, dtype=float)[:, None] * (self.b / self.b_ref / np.cos(self.sweep))
 
     def coefficients(self, k) -> np.ndarray:
         """Unsteady coefficients (8, nk, ns) at wing reduced frequencies ``k`` (nk,)."""
-        return theory.strip_coefficients(self.local_reduced_frequency(k), self.b, self.a,
-                                         self.a_c, self.lift_slope, self.sweep)
+        k_loc = self.local_reduced_frequency(k)
+        if not np.all(k_loc > 0) or not np.all(np.isfinite(k_loc)):
+            raise ValueError("strip coefficients: reduced frequencies must be finite and > 0")
+        return theory.checked_strip_coefficients(k_loc, self.b, self.a, self.a_c,
+                                                 self.lift_slope, self.sweep)
 
     def steady_coefficients(self) -> np.ndarray:
         """The k -> 0 coefficients (8, ns) per unit ρV²."""
@@ -191,14 +198,27 @@ class ModalStrips:
     def stacked(cls, forces: list[ModalStrips]):
         """Q of several modal bases on the same strips at once: a callable (design (c,),
         k (c, p)) -> (c, p, m, m), the strip coefficients of every k computed together and
-        each design's strip loads tested with its own rows (chunked as :meth:`__call__`);
-        None when the forces are not all on the same strips."""
+        each design's strip loads tested with its own rows (chunked as :meth:`__call__`), or
+        where the strips fall in few groups each design's products P_gj; None when the
+        forces are not all on the same strips."""
         st = forces[0].strips
         if any(f.strips is not st or f.rows.shape != forces[0].rows.shape for f in forces):
             return None
+        _, ns, m = forces[0].rows.shape
+        if all(f._groups is not None for f in forces):
+            reps = forces[0]._groups[0]                 # the groups are the strips': shared
+            P = np.stack([f._groups[1] for f in forces])                # (d, G 8, m m)
+
+            def grouped(design: np.ndarray, k: np.ndarray) -> np.ndarray:
+                c, p = k.shape
+                coeff = np.moveaxis(reps.coefficients(k.ravel()), 0, -1).reshape(c, p, -1)
+                Pd = P[design]
+                Q = np.matmul(coeff.real, Pd) + 1j * np.matmul(coeff.imag, Pd)
+                return (2.0 * (k / st.b_ref) ** 2)[..., None, None] * Q.reshape(c, p, m, m)
+
+            return grouped
         rows = np.stack([f.rows for f in forces])                          # (d, 4, ns, m)
         tests = np.stack([f._test for f in forces])                        # (d, m, 2 ns)
-        _, ns, m = forces[0].rows.shape
 
         def evaluate(design: np.ndarray, k: np.ndarray) -> np.ndarray:
             c, p = k.shape

@@ -77,6 +77,12 @@ def _strip_inputs(b, a, a_c, lift_slope, sweep, *extra):
     return arrays
 
 
+def check_strips(b, a, a_c, lift_slope, sweep) -> None:
+    """Raise ValueError, naming the parameter, unless the strip parameters are valid (finite,
+    b > 0, c_la > 0, |sweep| < pi/2)."""
+    _strip_inputs(b, a, a_c, lift_slope, sweep)
+
+
 def strip_coefficients(k_loc, b, a, a_c, lift_slope, sweep) -> np.ndarray:
     """The eight unsteady coefficients of Eq. (18), shape (8, *broadcast shape), complex.
 
@@ -89,6 +95,13 @@ def strip_coefficients(k_loc, b, a, a_c, lift_slope, sweep) -> np.ndarray:
     k, b, a, a_c, cla, sweep = _strip_inputs(b, a, a_c, lift_slope, sweep, k_loc)
     if np.any(k <= 0):
         raise ValueError("strip_coefficients: k_loc must be > 0 (use steady_strip_coefficients)")
+    return checked_strip_coefficients(k, b, a, a_c, cla, sweep)
+
+
+def checked_strip_coefficients(k, b, a, a_c, cla, sweep) -> np.ndarray:
+    """:func:`strip_coefficients` of arguments already checked (finite, k > 0, and
+    :func:`check_strips`) and broadcastable: the flutter solvers' inner loop, on strips
+    checked when they were built."""
     c = theodorsen(k)
     d = downwash_point(a_c, cla)
     t = np.tan(sweep)

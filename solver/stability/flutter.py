@@ -431,18 +431,22 @@ def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[
     lo, hi, g_lo, g_hi = k[d, i + 1], k[d, i], b[d, i, j], a[d, i, j]
     refs = vec[d, i, :, j].T
     # ... and both sides of every hump that rises above g_s only between grid points
+    # (a maximum that rises above g_s: both sides of it; those the grid's sign changes
+    # already bracket are found twice and kept once, those whose outer sample is unstable
+    # too are no bracket and dropped)
     top = peaks.damping - g_s[where]
     sampled = peaks.sampled - g_s[where]
     with np.errstate(invalid="ignore"):
-        hidden = (sampled < 0) & (sampled > -HUMP_PROBE) & (top > 0)
+        hidden = (sampled > -HUMP_PROBE) & (top > 0)
     hd, hp = where[hidden], peaks[hidden]
-    hk, hj, htop, below = hp.reduced_frequency, hp.branch, top[hidden], sampled[hidden]
+    hk, hj, htop = hp.reduced_frequency, hp.branch, top[hidden]
+    outer = np.full(len(hd), -np.inf)                 # stable beyond the bracket, if a root
     hrefs = peak_refs[:, hidden]
     d, j = np.concatenate([d, hd, hd]), np.concatenate([j, hj, hj])
     lo = np.concatenate([lo, hp.lo, hk])                          # recovery, then onset
     hi = np.concatenate([hi, hk, hp.hi])
-    g_lo = np.concatenate([g_lo, below, htop])
-    g_hi = np.concatenate([g_hi, htop, below])
+    g_lo = np.concatenate([g_lo, outer, htop])
+    g_hi = np.concatenate([g_hi, htop, outer])
     refs = np.concatenate([refs, hrefs, hrefs], axis=1)
     kc, lc, vc = _roots(p, d, lo, hi, refs)
 

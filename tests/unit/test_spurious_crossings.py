@@ -34,8 +34,9 @@ def _both(text: str):
 def test_one_element_plate_flutters_where_pk_says():
     """plate_pm45_n1 with elements = 1: V-g used to report flutter at 6.25 m/s, 241 651 Hz,
     peak g 4.6e-10 (a spurious mode hovering about g = 0 at k ~ 1e4), p-k 55.7 m/s. Where
-    such a mode crosses g = 0 is round-off (15.21 m/s on the present grid, 6.252 m/s on the
-    200-point one): pinned here only to check the note names it."""
+    such a mode crosses g = 0 is round-off (6.252 m/s on the 200-point grid; it moves with
+    the grid and with the last bits of Q(k)), so the note is checked to name the mode, not
+    the speed."""
     vg, pk = _both(_sample_text("plate_pm45_n1", r"^elements = 10", "elements = 1"))
     assert vg.flutter.speed_m_s == pytest.approx(pk.flutter.speed_m_s, rel=1e-6)
     assert vg.flutter.speed_m_s == pytest.approx(55.74, abs=0.01) and vg.flutter.mode == pk.flutter.mode == 3
@@ -43,7 +44,7 @@ def test_one_element_plate_flutters_where_pk_says():
     assert gone and {c.branch + 1 for c in gone} <= {7, 8} and max(c.rise for c in gone) < 1e-8
     (note,) = [n for n in vg.notes_on("flutter") if "set aside" in n]
     assert re.match(r"flutter: \d+ crossings of the neutral damping set aside as numerically "
-                    r"meaningless, not flutter: mode 7 at 15\.21 m/s", note)
+                    r"meaningless, not flutter: mode 7 at \d+(\.\d+)? m/s", note)
     assert "below the 1e-06 the solvers resolve" in note
 
 
