@@ -205,9 +205,10 @@ class ModalStrips:
         if any(f.strips is not st or f.rows.shape != forces[0].rows.shape for f in forces):
             return None
         _, ns, m = forces[0].rows.shape
-        if all(f._groups is not None for f in forces):
-            reps = forces[0]._groups[0]                 # the groups are the strips': shared
-            P = np.stack([f._groups[1] for f in forces])                # (d, G 8, m m)
+        groups = [f._groups for f in forces if f._groups is not None]
+        if len(groups) == len(forces):
+            reps = groups[0][0]                         # the groups are the strips': shared
+            P = np.stack([g[1] for g in groups])                          # (d, G 8, m m)
 
             def grouped(design: np.ndarray, k: np.ndarray) -> np.ndarray:
                 c, p = k.shape
