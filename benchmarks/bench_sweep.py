@@ -1,61 +1,134 @@
-"""Wall time of the paper's orientation study (Fig. 10) on the default wing.
+"""The paper's orientation study (Fig. 10) on the default wing: compute time, batched and not.
 
-``python benchmarks/bench_sweep.py [--points N] [--workers 1,2]``: the ``wingviz sweep
---rotate-plies 0:180:1`` study of sample_wings/builtup_fsw.toml (181 points) run with each
-worker count; prints seconds, ms per point, the speed-up over the first count and the CPU
-time of this process (with one worker: the solver's own cost, whatever else loads the
-machine), and checks that every run gives the same results. BLAS runs single-threaded, as
-under ``wingviz``. The goal is under 5 s on a 2-core machine.
+``python benchmarks/bench_sweep.py [--points N] [--workers 1,2] [--repeat R] [--baseline DIR]``:
+the ``wingviz sweep --rotate-plies 0:180:1`` study of sample_wings/builtup_fsw.toml (181
+points). Reports, BLAS single-threaded as under ``wingviz``, the fastest of ``R`` repeats
+(the machine is shared: the minimum is the solver's own cost):
+
+- the CPU time of the whole study in this process as one batch (``StudyTask`` on every value:
+  :meth:`solver.analysis.Stages.analyze_many`, what an executor's chunk runs) and point by
+  point (chunks of one, the one-design path), and the largest relative difference between
+  the two in any speed or frequency (they must agree to 1e-9);
+- the process start-up (a fresh interpreter importing the solver and loading the wing), which
+  a worker pays once and the compute time excludes;
+- the wall time of ``run_study`` on each worker count (``--workers``; 0 skips);
+- with ``--baseline DIR`` (a checkout of the code before, e.g. ``git worktree add`` of main),
+  the same study point by point under that code, in a subprocess of this run, and the
+  largest relative difference of its V_f and V_d from ours over every point.
 """
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
+import subprocess
+import sys
 import time
 from pathlib import Path
 
-from solver import PlyRotation, limit_blas_threads, load_wing, run_study
-from solver.studies.executor import local
-
 WING = Path(__file__).resolve().parents[1] / "sample_wings" / "builtup_fsw.toml"
+KEYS = ("divergence_speed_m_s", "flutter_speed_m_s", "flutter_frequency_hz")
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--points", type=int, default=181, help="points over 0..180 deg (default 181)")
-    parser.add_argument("--workers", default="1,2", help="comma-separated worker counts (default 1,2)")
-    args = parser.parse_args()
+def _values(points: int) -> list[float]:
+    step = 180.0 / (points - 1)
+    return [math.radians(i * step) for i in range(points)]
+
+
+def _cpu(fn, repeat: int):
+    """(fastest CPU seconds of ``repeat`` calls, the last result)."""
+    best, out = math.inf, None
+    for _ in range(repeat):
+        c0 = time.process_time()
+        out = fn()
+        best = min(best, time.process_time() - c0)
+    return best, out
+
+
+def _point_by_point(points: int, repeat: int) -> tuple[float, list[dict]]:
+    """CPU seconds of the study point by point in this process (any version of the code),
+    and each point's speeds."""
+    from solver import PlyRotation, limit_blas_threads, load_wing, run_study
+
     limit_blas_threads()
     wing = load_wing(WING)
-    step = 180.0 / (args.points - 1)
-    values = [math.radians(i * step) for i in range(args.points)]
-    print(f"{WING.name}: {args.points}-point ply-rotation sweep, {os.cpu_count()} CPUs, "
-          f"load average {os.getloadavg()[0]:.2f}")
-    base, reference = None, None
-    for n in (int(w) for w in args.workers.split(",")):
-        t0, c0 = time.perf_counter(), time.process_time()
-        result = run_study(wing, PlyRotation(), values, executor=local(n))
-        dt, cpu = time.perf_counter() - t0, time.process_time() - c0
-        base = base or dt
-        reference = reference or result
-        print(f"workers={n}: {dt:7.2f} s  {1e3 * dt / args.points:6.1f} ms/point  "
-              f"speed-up {base / dt:4.2f}  this process's CPU {cpu:5.2f} s  max relative "
-              f"difference from workers={args.workers.split(',')[0]}: {_difference(reference, result):.1e}")
+    values = _values(points)
+    t, result = _cpu(lambda: run_study(wing, PlyRotation(), values), repeat)
+    return t, [{k: getattr(p, k) for k in KEYS} for p in result.points]
 
 
-def _difference(a, b) -> float:
-    """Largest relative difference between the speeds and frequencies of two results
-    (inf where one has a value and the other None)."""
+def _difference(a: list[dict], b: list[dict], keys=KEYS) -> float:
+    """Largest relative difference of ``keys`` over the points (inf where one is None)."""
     worst = 0.0
-    for p, q in zip(a.points, b.points):
-        for key in ("divergence_speed_m_s", "flutter_speed_m_s", "flutter_frequency_hz"):
-            x, y = getattr(p, key), getattr(q, key)
+    for p, q in zip(a, b):
+        for key in keys:
+            x, y = p[key], q[key]
             if (x is None) != (y is None):
                 return math.inf
             if x is not None and x != y:
                 worst = max(worst, abs(x - y) / abs(x))
     return worst
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--points", type=int, default=181, help="points over 0..180 deg (default 181)")
+    parser.add_argument("--workers", default="1,2", help="comma-separated worker counts (default 1,2; 0: none)")
+    parser.add_argument("--repeat", type=int, default=3, help="repeats; the fastest counts (default 3)")
+    parser.add_argument("--baseline", type=Path, help="a checkout of the code to compare with")
+    parser.add_argument("--point-by-point-json", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.point_by_point_json:                  # the baseline's side, in its own process
+        t, points = _point_by_point(args.points, args.repeat)
+        print(json.dumps({"cpu_s": t, "points": points}))
+        return
+
+    from solver import PlyRotation, limit_blas_threads, load_wing, run_study
+    from solver.studies.executor import local
+    from solver.studies.study import StudyTask
+
+    limit_blas_threads()
+    wing = load_wing(WING)
+    values = _values(args.points)
+    print(f"{WING.name}: {args.points}-point ply-rotation study, {os.cpu_count()} CPUs, "
+          f"load average {os.getloadavg()[0]:.2f}, fastest of {args.repeat}")
+    start = [0.0]
+
+    def fresh() -> None:
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import solver; solver.load_wing(" + repr(str(WING))
+                        + ")"], check=True, env=dict(os.environ))
+        start.append(time.perf_counter() - t0)
+
+    for _ in range(args.repeat):
+        fresh()
+    print(f"process start-up (interpreter, solver import, wing load): {min(start[1:]):.2f} s wall")
+
+    t_batch, batched = _cpu(lambda: StudyTask(wing, PlyRotation())(values), args.repeat)
+    t_alone, alone = _point_by_point(args.points, args.repeat)
+    ours = [{k: getattr(p, k) for k in KEYS} for p in batched]
+    print(f"compute, one batch:     {t_batch:6.2f} s CPU  {1e3 * t_batch / args.points:5.1f} ms/point")
+    print(f"compute, point by point: {t_alone:6.2f} s CPU  {1e3 * t_alone / args.points:5.1f} ms/point"
+          f"  (batched / point by point {t_batch / t_alone:4.2f}; max relative difference "
+          f"{_difference(ours, alone):.1e})")
+    if args.baseline:
+        env = dict(os.environ, PYTHONPATH=str(args.baseline.resolve()))
+        out = subprocess.run([sys.executable, __file__, "--point-by-point-json", "--points",
+                              str(args.points), "--repeat", str(args.repeat)], env=env,
+                             check=True, capture_output=True, text=True).stdout
+        base = json.loads(out.strip().splitlines()[-1])
+        print(f"baseline {args.baseline}, point by point: {base['cpu_s']:6.2f} s CPU "
+              f"{1e3 * base['cpu_s'] / args.points:5.1f} ms/point  (ours batched: "
+              f"{base['cpu_s'] / t_batch:4.2f}x faster)")
+        for key in KEYS[:2]:
+            print(f"  max relative difference of {key} from the baseline over the points: "
+                  f"{_difference(ours, base['points'], (key,)):.2e}")
+    for n in (int(w) for w in args.workers.split(",") if int(w) > 0):
+        t0 = time.perf_counter()
+        run_study(wing, PlyRotation(), values, executor=local(n))
+        dt = time.perf_counter() - t0
+        print(f"run_study on {n} worker(s): {dt:6.2f} s wall  {1e3 * dt / args.points:5.1f} ms/point")
 
 
 if __name__ == "__main__":

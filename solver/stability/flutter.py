@@ -431,20 +431,24 @@ def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[
     lo, hi, g_lo, g_hi = k[d, i + 1], k[d, i], b[d, i, j], a[d, i, j]
     refs = vec[d, i, :, j].T
     # ... and both sides of every hump that rises above g_s only between grid points
-    # (a maximum that rises above g_s: both sides of it; those the grid's sign changes
-    # already bracket are found twice and kept once, those whose outer sample is unstable
-    # too are no bracket and dropped)
+    # (a maximum that rises above g_s: from it to the grid points either side; those the
+    # grid's sign changes already bracket are found twice and kept once, those whose grid
+    # point is unstable too are no bracket and dropped)
     top = peaks.damping - g_s[where]
     sampled = peaks.sampled - g_s[where]
     with np.errstate(invalid="ignore"):
         hidden = (sampled > -HUMP_PROBE) & (top > 0)
     hd, hp = where[hidden], peaks[hidden]
     hk, hj, htop = hp.reduced_frequency, hp.branch, top[hidden]
+    at = np.array([np.searchsorted(-k[dn], -kn) for dn, kn in zip(hd, hk)], dtype=int)
+    nk = k.shape[1]
+    grid_hi = k[hd, np.clip(at - 1, 0, nk - 1)]                   # the grid's k above k*
+    grid_lo = k[hd, np.clip(at, 0, nk - 1)]                       # and below it
     outer = np.full(len(hd), -np.inf)                 # stable beyond the bracket, if a root
     hrefs = peak_refs[:, hidden]
     d, j = np.concatenate([d, hd, hd]), np.concatenate([j, hj, hj])
-    lo = np.concatenate([lo, hp.lo, hk])                          # recovery, then onset
-    hi = np.concatenate([hi, hk, hp.hi])
+    lo = np.concatenate([lo, grid_lo, hk])                        # recovery, then onset
+    hi = np.concatenate([hi, hk, grid_hi])
     g_lo = np.concatenate([g_lo, outer, htop])
     g_hi = np.concatenate([g_hi, htop, outer])
     refs = np.concatenate([refs, hrefs, hrefs], axis=1)
