@@ -1,14 +1,23 @@
-"""Aeroelastic solver timings (not a test): python benchmarks/bench_analysis.py
+"""Aeroelastic solver timings (not a test): python benchmarks/bench_analysis.py [--baseline DIR]
 
 Reports, median of repeated runs, one BLAS thread (as the CLI runs):
-- the Goland analysis (assembly, modes, divergence, V-g over 200 reduced frequencies);
-- the default built-up wing's analysis;
-- the flutter solve's time over the time of the bare batched eigenvalue solves it needs
-  (the same 200 (m, m) problems, with their aerodynamic matrices precomputed);
+- the whole analysis of Goland, the default built-up wing and its first sizing (assembly,
+  modes, divergence, V-g with its crossings, peaks and margins);
+- the bare batched eigen-solve of the V-g problem as it was before the grid was coarsened
+  (200 reduced frequencies on the wing's modal basis, aerodynamic matrices precomputed) and
+  the analysis over it (the issue-15 goal for Goland: at most 1.5x);
+- the V-g solve over the time of the bare batched eigenvalue solves of its own grid;
 - the refinement of every branch's least-stable point (solver.stability.margins) after a
   V-g and after a p-k solve, against the solve itself.
+With ``--baseline DIR`` (a checkout of the code before) the analyses are timed under that
+code too, in a subprocess of the same run.
 """
+import argparse
+import json
+import os
 import statistics
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -29,9 +38,26 @@ def median_ms(fn, repeat=30):
     return 1e3 * statistics.median(times)
 
 
+NAMES = ("goland", "builtup_fsw", "builtup_fsw_original")
+
+
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--baseline", help="a checkout of the code to compare with")
+    parser.add_argument("--analyze-json", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args()
     limit_blas_threads()
-    for name in ("goland", "builtup_fsw", "builtup_fsw_original"):
+    if args.analyze_json:                        # the baseline's side, in its own process
+        print(json.dumps({n: median_ms(lambda n=n: analyze(load_wing(find_sample(n))))
+                          for n in NAMES}))
+        return
+    base = {}
+    if args.baseline:
+        env = dict(os.environ, PYTHONPATH=os.path.abspath(args.baseline))
+        out = subprocess.run([sys.executable, __file__, "--analyze-json"], env=env, check=True,
+                             capture_output=True, text=True).stdout
+        base = json.loads(out.strip().splitlines()[-1])
+    for name in NAMES:
         wing = load_wing(find_sample(name))
         total = median_ms(lambda: analyze(wing))
         stages = Stages()
@@ -45,12 +71,18 @@ def main() -> None:
         t_vg = median_ms(lambda: fl.vg(omega, Q, rho, b_ref, v_max=vmax))
         t_pk = median_ms(lambda: fl.pk(omega, Q, rho, b_ref, v_max=vmax), repeat=5)
         t_eig = median_ms(lambda: np.linalg.eig(D))
+        k200 = fl.reduced_frequency_grid(omega, b_ref, vmax, count=200)
+        D200 = (np.eye(len(omega)) + aero(k200)) / (omega**2)[:, None]
+        t_eig200 = median_ms(lambda: np.linalg.eig(D200))
+        was = f" (baseline {base[name]:6.1f} ms)" if name in base else ""
+        print(f"{name:20s} analyze {total:6.1f} ms{was} | bare batched eig over 200 k x "
+              f"{len(omega)} modes {t_eig200:5.2f} ms: analyze / eig200 = {total / t_eig200:4.2f}")
         t_aero = median_ms(lambda: aero(k))
         vg, pk = fl.vg(omega, Q, rho, b_ref, v_max=vmax), fl.pk(omega, Q, rho, b_ref, v_max=vmax)
         lim_vg, lim_pk = (vmax if s.critical is None else s.critical.speed_m_s for s in (vg, pk))
         t_mvg = median_ms(lambda: mg.vg_margins(omega, Q, rho, b_ref, vg, lim_vg))
         t_mpk = median_ms(lambda: mg.pk_margins(omega, Q, rho, b_ref, pk, lim_pk), repeat=10)
-        print(f"{name:20s} analyze {total:7.1f} ms | V-g {t_vg:6.1f} ms over {len(k)} k "
+        print(f"{'':20s} V-g {t_vg:6.1f} ms over {len(k)} k "
               f"(bare batched eig {t_eig:5.2f} ms, aero matrices {t_aero:5.2f} ms; "
               f"V-g / (eig + aero) = {t_vg / (t_eig + t_aero):4.2f}) | p-k {t_pk:6.1f} ms | "
               f"margins after V-g {t_mvg:5.1f} ms, after p-k {t_mpk:6.1f} ms")

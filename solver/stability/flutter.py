@@ -92,11 +92,14 @@ class Peaks:
     """Every interior local maximum of g along a V-g branch on the grid (speed at most
     ``v_max``, frequency at least SLOW_BRANCH of the branch's natural frequency), refined
     on the branch, and those the grid misses that the sets tracking a branch through an
-    unclear interval show: ``branch`` and grid ``index`` of each (the interval's start for
-    the latter), its ``damping`` g, ``frequency_rad_s``, ``speed_m_s`` and
-    ``reduced_frequency``, the ``sampled`` g it was refined from and the bracket ``lo`` <
-    ``hi`` in k (each (c,))."""
+    unclear interval show: the ``design``, ``branch`` and grid ``index`` of each (the
+    interval's start for the latter), its ``damping`` g, ``frequency_rad_s``, ``speed_m_s``
+    and ``reduced_frequency``, the ``sampled`` g it was refined from and the bracket ``lo``
+    < ``hi`` in k (each (c,)), and the reference vectors ``refs`` (m, c) it was followed by.
+    Those that rise within HUMP_PROBE of g_s at any speed up to ``v_max``, the others up to
+    the critical flutter speed (FlutterSolution.peak_limit)."""
 
+    design: np.ndarray
     branch: np.ndarray
     index: np.ndarray
     damping: np.ndarray
@@ -106,9 +109,16 @@ class Peaks:
     sampled: np.ndarray
     lo: np.ndarray
     hi: np.ndarray
+    refs: np.ndarray
 
     def __getitem__(self, sel) -> Peaks:
-        return Peaks(*(getattr(self, f.name)[sel] for f in fields(self)))
+        return Peaks(*(getattr(self, f.name)[:, sel] if f.name == "refs"
+                       else getattr(self, f.name)[sel] for f in fields(self)))
+
+    @staticmethod
+    def join(a: Peaks, b: Peaks) -> Peaks:
+        return Peaks(*(np.concatenate([getattr(a, f.name), getattr(b, f.name)],
+                                      axis=1 if f.name == "refs" else 0) for f in fields(a)))
 
 
 @dataclass(frozen=True)
@@ -116,13 +126,15 @@ class FlutterSolution:
     """Curves, every crossing found (sorted by speed), for V-g the speed the branch whose
     frequency falls to zero tends to as k -> 0 (V-g's view of divergence), and ``vectors``
     (m, p, m): each branch's eigenvector at each curve point (what a refinement on a branch
-    starts from, :mod:`solver.stability.margins`); V-g's refined damping maxima ``peaks``."""
+    starts from, :mod:`solver.stability.margins`); V-g's refined damping maxima ``peaks``,
+    every one whose grid point lies at most at ``peak_limit`` [m/s] (the critical speed)."""
 
     curves: Curves
     crossings: tuple[Crossing, ...]
     divergence_speed: float | None
     vectors: np.ndarray
     peaks: Peaks | None = None
+    peak_limit: float = 0.0
 
     @property
     def critical(self) -> Crossing | None:
@@ -419,9 +431,15 @@ def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[
     lam = np.take_along_axis(lam, orders, axis=2)
     vec = np.take_along_axis(vec, orders[:, :, None, :], axis=3)
     w, g, V = _vg_state(lam, k[:, :, None], p.b_ref[:, None, None])   # (d, nk, m)
-    where, peaks, peak_refs = _peaks(p, k, g, w, V, vec, subsets)
     g_s = p.structural_damping
     excess = g - g_s[:, None, None]
+    maxima = _maxima(p, k, g, w, V, vec, subsets)
+    # first the maxima that may rise above g_s where no grid sign change brackets the
+    # crossings (those of an unstable grid point are the grid's)
+    with np.errstate(invalid="ignore"):
+        gs_m = g_s[maxima.design]
+        near = (maxima.sampled - gs_m > -HUMP_PROBE) & ~(maxima.grid_top - gs_m > 0)
+    peaks = _refine_maxima(p, maxima[near])
 
     # brackets lo < hi in k: every sign change of g - g_s on the grid ...
     a, b = excess[:, :-1], excess[:, 1:]                              # grid i and i + 1
@@ -434,18 +452,17 @@ def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[
     # (a maximum that rises above g_s: from it to the grid points either side; those the
     # grid's sign changes already bracket are found twice and kept once, those whose grid
     # point is unstable too are no bracket and dropped)
-    top = peaks.damping - g_s[where]
-    sampled = peaks.sampled - g_s[where]
     with np.errstate(invalid="ignore"):
-        hidden = (sampled > -HUMP_PROBE) & (top > 0)
-    hd, hp = where[hidden], peaks[hidden]
-    hk, hj, htop = hp.reduced_frequency, hp.branch, top[hidden]
+        hidden = peaks.damping - g_s[peaks.design] > 0
+    hp = peaks[hidden]
+    hd = hp.design
+    hk, hj, htop = hp.reduced_frequency, hp.branch, hp.damping - g_s[hd]
     at = np.array([np.searchsorted(-k[dn], -kn) for dn, kn in zip(hd, hk)], dtype=int)
     nk = k.shape[1]
     grid_hi = k[hd, np.clip(at - 1, 0, nk - 1)]                   # the grid's k above k*
     grid_lo = k[hd, np.clip(at, 0, nk - 1)]                       # and below it
     outer = np.full(len(hd), -np.inf)                 # stable beyond the bracket, if a root
-    hrefs = peak_refs[:, hidden]
+    hrefs = hp.refs
     d, j = np.concatenate([d, hd, hd]), np.concatenate([j, hj, hj])
     lo = np.concatenate([lo, grid_lo, hk])                        # recovery, then onset
     hi = np.concatenate([hi, hk, grid_hi])
@@ -477,27 +494,34 @@ def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[
         crossings[dn].append(Crossing(float(wc * p.b_ref[dn] / kc[n]), float(wc), float(kc[n]),
                                       jn, onset, vc[:, n], rise, resolution_reason(rise)))
 
-    out = []
+    # then the maxima below each design's critical speed (its margins)
+    limit = p.v_max.copy()
     for n in range(nd):
         crossings[n].sort(key=lambda c: c.speed_m_s)
+        onsets = [c.speed_m_s for c in crossings[n] if c.onset and not c.set_aside]
+        limit[n] = min(onsets, default=limit[n])
+    with np.errstate(invalid="ignore"):
+        below = ~near & (maxima.speed <= limit[maxima.design])
+    peaks = Peaks.join(peaks, _refine_maxima(p, maxima[below]))
+    out = []
+    for n in range(nd):
         last = w[n, -1]
         slow = np.isfinite(last) & (last < 0.05 * p.omega[n])
         div = float(np.min(V[n, -1][slow])) if slow.any() else None
         curves = Curves("vg", V[n].T, g[n].T, w[n].T,
                         np.broadcast_to(k[n], (m, k.shape[1])).copy())
         out.append(FlutterSolution(curves, tuple(crossings[n]), div,
-                                   vec[n].transpose(2, 0, 1), peaks[where == n]))
+                                   vec[n].transpose(2, 0, 1), peaks[peaks.design == n],
+                                   float(limit[n])))
     return out
 
 
-def _peaks(p: VgProblem, k: np.ndarray, g: np.ndarray, w: np.ndarray, V: np.ndarray,
-           vec: np.ndarray, subsets: _SubSets) -> tuple[np.ndarray, Peaks, np.ndarray]:
+def _maxima(p: VgProblem, k: np.ndarray, g: np.ndarray, w: np.ndarray, V: np.ndarray,
+            vec: np.ndarray, subsets: _SubSets) -> _Maxima:
     """Every interior local maximum of g along each tracked branch (d, nk, m) at speeds up
     to the design's ``v_max`` and frequencies at least SLOW_BRANCH of the branch's natural
-    frequency — among the grid points and the sub-sets of the unclear intervals, each
-    against its nearest samples — refined on the branch (in ln k, bracketed by its neighbours, each picked by
-    correlation with the sampled maximum's vector), all designs at once. Returns the
-    design (c,) of each, the :class:`Peaks` and their reference vectors (m, c)."""
+    frequency, among the grid points and the sub-sets of the unclear intervals, each
+    against its nearest samples (not yet refined: :func:`_refine_maxima`)."""
     t = subsets
     ws, gs, Vs = _vg_state(t.lam, t.k[:, :, None], p.b_ref[t.design, None, None])
     # each grid point's nearest samples in k: the grid's neighbours, or the sub-sets of an
@@ -538,9 +562,44 @@ def _peaks(p: VgProblem, k: np.ndarray, g: np.ndarray, w: np.ndarray, V: np.ndar
         x3 = np.concatenate([x3, np.log(full[c_, s_])])
         sampled = np.concatenate([sampled, gs[c_, s_, j_]])
         refs = np.concatenate([refs, t.vec[c_, s_, :, j_].T], axis=1)
+    # the highest grid point of each maximum's bracket (a sub-set's: its interval's ends)
+    after = np.where(np.arange(len(d)) < len(i), index, np.minimum(index + 1, g.shape[1] - 1))
+    grid_top = np.fmax(g[d, index, j], g[d, after, j])
+    return _Maxima(d, j, index, x1, x2, x3, sampled, refs, V[d, index, j], grid_top)
+
+
+@dataclass(frozen=True)
+class _Maxima:
+    """Sampled damping maxima (c,): design, branch, grid index, the bracket x1 < x2 < x3 in
+    ln k, the sampled g, reference vectors (m, c), the speed of the grid point and the
+    highest g of the grid points it lies on or between."""
+
+    design: np.ndarray
+    branch: np.ndarray
+    index: np.ndarray
+    x1: np.ndarray
+    x2: np.ndarray
+    x3: np.ndarray
+    sampled: np.ndarray
+    refs: np.ndarray
+    speed: np.ndarray
+    grid_top: np.ndarray
+
+    def __getitem__(self, sel) -> _Maxima:
+        return _Maxima(*(getattr(self, f.name)[:, sel] if f.name == "refs"
+                         else getattr(self, f.name)[sel] for f in fields(self)))
+
+
+def _refine_maxima(p: VgProblem, found_: _Maxima) -> Peaks:
+    """The maxima refined on their branches (in ln k within their brackets, each root
+    picked by correlation with its reference vector), all designs at once."""
+    d, j, index, sampled = found_.design, found_.branch, found_.index, found_.sampled
+    x1, x2, x3, refs = found_.x1, found_.x2, found_.x3, found_.refs.copy()
+
+
     zero = np.zeros(len(d))
     if not len(d):
-        return d, Peaks(j, index, zero, zero, zero, zero, zero, zero, zero), refs
+        return Peaks(d, j, index, zero, zero, zero, zero, sampled, zero, zero, refs)
 
     def damping(x, n):
         return p.excess(d[n], np.exp(x)[:, None], refs[:, n], zero[n])[0][:, 0]
@@ -572,8 +631,8 @@ def _peaks(p: VgProblem, k: np.ndarray, g: np.ndarray, w: np.ndarray, V: np.ndar
     gp, lam, _ = p.excess(d, kp[:, None], refs, zero)
     re = lam[:, 0].real
     wp = np.where(re > 0, 1.0 / np.sqrt(np.where(re > 0, re, 1.0)), np.nan)
-    return d, Peaks(j, index, gp[:, 0], wp, wp * p.b_ref[d] / kp, kp, sampled,
-                    np.exp(x1), np.exp(x3)), refs
+    return Peaks(d, j, index, gp[:, 0], wp, wp * p.b_ref[d] / kp, kp, sampled, np.exp(x1),
+                 np.exp(x3), refs)
 
 
 def _roots(p: VgProblem, design: np.ndarray, lo: np.ndarray, hi: np.ndarray, refs: np.ndarray):

@@ -154,10 +154,11 @@ def vg_margins(omega: np.ndarray, Q: AeroFn, density: float, b_ref: float,
     """The least-stable point of every branch of a V-g ``solution`` (arguments as
     :func:`~solver.stability.flutter.vg`) at speeds up to ``limit`` [m/s]: of its refined
     maxima (:class:`~solver.stability.flutter.Peaks`, found with the solution) those whose
-    grid point lies at most at ``limit``; refined here when the solution has none."""
+    grid point lies at most at ``limit``; refined here when the solution has not refined
+    them that far."""
     m = solution.curves.speed.shape[0]
     peaks = solution.peaks
-    if peaks is not None:
+    if peaks is not None and limit <= solution.peak_limit:
         V = solution.curves.speed[peaks.branch, peaks.index]
         with np.errstate(invalid="ignore"):
             sel = peaks[V <= limit]

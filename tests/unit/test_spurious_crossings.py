@@ -43,7 +43,7 @@ def test_one_element_plate_flutters_where_pk_says():
     gone = vg.solution.set_aside
     assert gone and {c.branch + 1 for c in gone} <= {7, 8} and max(c.rise for c in gone) < 1e-8
     (note,) = [n for n in vg.notes_on("flutter") if "set aside" in n]
-    assert re.match(r"flutter: \d+ crossings of the neutral damping set aside as numerically "
+    assert re.match(r"flutter: \d+ crossings? of the neutral damping set aside as numerically "
                     r"meaningless, not flutter: mode 7 at \d+(\.\d+)? m/s", note)
     assert "below the 1e-06 the solvers resolve" in note
 
