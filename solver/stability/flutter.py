@@ -234,11 +234,19 @@ def _follow(p: VgProblem, k: np.ndarray, lam: np.ndarray, vec: np.ndarray
             ) -> tuple[np.ndarray, _SubSets]:
     """Branch order (d, nk, m) of the V-g eigen-sets of d designs (d, nk, m), (d, nk, m, m)
     at ``k`` (d, nk): each set is matched to the next by MAC (:func:`_steps`; through
-    SUB_POINTS more sets where the match is not clear, :data:`MAC_CLEAR`) and the raw-to-raw
+    SUB_POINTS more sets where the match of a set at a speed up to v_max is not clear,
+    :data:`MAC_CLEAR`) and the raw-to-raw
     maps are composed from the first set, ordered by frequency."""
     corr = _correlations(vec)                                          # (d, nk-1, m, m)
     raw = _steps(corr)
-    unclear = np.any(np.max(corr, axis=3) < MAC_CLEAR, axis=2)
+    # unclear where a set that can matter (a speed up to v_max, a frequency not below
+    # SLOW_BRANCH of the lowest natural one) has no clear match: a swap beyond v_max or on
+    # the divergence branch's tail changes no crossing, maximum or limit
+    re = lam[:, :-1].real
+    w = np.where(re > 0, 1.0 / np.sqrt(np.where(re > 0, re, 1.0)), 0.0)
+    matters = ((w * p.b_ref[:, None, None] / k[:, :-1, None] <= p.v_max[:, None, None])
+               & (w >= SLOW_BRANCH * p.omega.min(axis=1)[:, None, None]))
+    unclear = np.any((np.max(corr, axis=3) < MAC_CLEAR) & matters, axis=2)
     d, i = np.nonzero(unclear)
     m = lam.shape[2]
     sub = np.zeros((0, SUB_POINTS))
