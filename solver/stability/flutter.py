@@ -82,6 +82,12 @@ class Crossing:
     set_aside: str = ""
 
 
+def _items(rows, sel):
+    """``rows`` (a dataclass of per-item arrays (c,), ``refs`` (m, c) by column) at ``sel``."""
+    return type(rows)(*(getattr(rows, f.name)[:, sel] if f.name == "refs"
+                        else getattr(rows, f.name)[sel] for f in fields(rows)))
+
+
 HUMP_PROBE = 0.02
 """A branch's damping maximum within this of g_s on the k grid is refined on the branch: a
 narrow hump can cross g_s between two grid points."""
@@ -112,8 +118,7 @@ class Peaks:
     refs: np.ndarray
 
     def __getitem__(self, sel) -> Peaks:
-        return Peaks(*(getattr(self, f.name)[:, sel] if f.name == "refs"
-                       else getattr(self, f.name)[sel] for f in fields(self)))
+        return _items(self, sel)
 
     @staticmethod
     def join(a: Peaks, b: Peaks) -> Peaks:
@@ -594,8 +599,7 @@ class _Maxima:
     grid_top: np.ndarray
 
     def __getitem__(self, sel) -> _Maxima:
-        return _Maxima(*(getattr(self, f.name)[:, sel] if f.name == "refs"
-                         else getattr(self, f.name)[sel] for f in fields(self)))
+        return _items(self, sel)
 
 
 def _refine_maxima(p: VgProblem, found_: _Maxima) -> Peaks:
