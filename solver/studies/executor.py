@@ -60,11 +60,16 @@ class Executor(Protocol):
         ...
 
 
+SERIAL_CHUNK = 16
+"""Values per chunk in this process: each chunk is analysed as one batch (the designs' flutter
+problems solved together), progress after each."""
+
+
 class Serial:
-    """Every chunk in this process, one value per chunk (progress after every point)."""
+    """Every chunk in this process, runs of :data:`SERIAL_CHUNK` consecutive values."""
 
     def chunks(self, values: Sequence[float]) -> list[list[float]]:
-        return [[v] for v in values]
+        return [list(values[i:i + SERIAL_CHUNK]) for i in range(0, len(values), SERIAL_CHUNK)]
 
     def map(self, task, chunks, finished):
         out = []
