@@ -19,7 +19,8 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from collections.abc import Callable, Hashable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -72,7 +73,8 @@ class Analysis:
     ``solution`` holds the flutter curves and every crossing; ``margins`` each tracked
     branch's least-stable point (:mod:`solver.stability.margins`); ``notes`` explain missing,
     degenerate or doubtful results; ``speed_of_sound_m_s`` gives every speed its Mach number;
-    ``aero`` says which aerodynamic model ran and how."""
+    ``aero`` says which aerodynamic model ran and how; ``forces`` and ``b_ref`` are its
+    generalised forces and reference length, kept for :attr:`flutter_curves`."""
 
     wing: Wing
     model: Model
@@ -86,14 +88,24 @@ class Analysis:
     margins: tuple[mg.Margin, ...]
     speed_of_sound_m_s: float
     aero: AeroSummary | None = None
+    forces: GeneralizedForces | None = field(default=None, repr=False, compare=False)
+    b_ref: float | None = field(default=None, repr=False, compare=False)
 
     @property
     def layout(self):
         return self.model.layout
 
-    @property
+    @cached_property
     def flutter_curves(self) -> fl.Curves | None:
-        return None if self.solution is None else self.solution.curves
+        """The tracked branches to draw: V-g's on :data:`~solver.stability.flutter.DISPLAY_POINTS`
+        reduced frequencies (:func:`~solver.stability.flutter.vg_curves`, computed once: the
+        solve's own grid is coarser), p-k's as solved; None without a flutter solution."""
+        if self.solution is None:
+            return None
+        if self.method != "vg" or self.forces is None or self.b_ref is None or self.modes is None:
+            return self.solution.curves
+        return fl.vg_curves(self.modes.frequencies_rad_s, self.forces, self.wing.flow.density,
+                            self.b_ref, v_max=self.wing.analysis.max_speed)
 
     @property
     def mass(self) -> float:
@@ -483,7 +495,7 @@ def _finish(f: _Front, solution: fl.FlutterSolution | None) -> Analysis:
     notes = (structure.notes + f.summary.notes + f.d_notes + f_notes + m_notes
              + validity_notes(wing, f.divergence, flutter))
     return Analysis(wing, structure.model, structure.sections, modes, f.divergence, flutter,
-                    sol, opts.method, notes, margins, a, f.summary)
+                    sol, opts.method, notes, margins, a, f.summary, f.forces, f.b_ref)
 
 
 def analyze(wing: Wing, options: AnalysisOptions | None = None, **changes) -> Analysis:

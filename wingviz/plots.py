@@ -120,7 +120,8 @@ def _vg_plot(analysis: Analysis, path: str | os.PathLike) -> Figure:
     if sol is None:
         raise ValueError("no flutter curves to plot: " + ("; ".join(n.text for n in analysis.notes)
                                                           or "no modes"))
-    c = sol.curves
+    c = analysis.flutter_curves
+    assert c is not None
     g_s = analysis.wing.analysis.structural_damping
     v_top = _speed_window(analysis)
     fig = _figure(8.5)

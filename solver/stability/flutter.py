@@ -415,6 +415,27 @@ def vg(omega: np.ndarray, Q: AeroFn, density: float, b_ref: float, *, v_max: flo
                    structural_damping=[structural_damping], k_grid=k_grid)[0]
 
 
+DISPLAY_POINTS = 200
+"""Reduced frequencies of the V-g curves drawn (:func:`vg_curves`)."""
+
+
+def vg_curves(omega: np.ndarray, Q: AeroFn, density: float, b_ref: float, *, v_max: float,
+              count: int = DISPLAY_POINTS) -> Curves:
+    """The V-g branches of one design tracked on ``count`` log-spaced reduced frequencies
+    (:func:`reduced_frequency_grid`), for drawing: curves as dense as a plot needs, without
+    the solve's crossings and refinements (the answers come from :func:`vg` on its coarser
+    grid, whose curves these pass through). Arguments as :func:`vg`."""
+    p = VgProblem(np.array([omega], dtype=float), ForceBatch([Q]), np.array([density], dtype=float),
+                  np.array([b_ref], dtype=float), np.array([v_max], dtype=float), np.zeros(1))
+    k = reduced_frequency_grid(p.omega[0], float(b_ref), float(v_max), count)[None, :]
+    lam, vec = p.eig(np.arange(1), k)
+    orders, _ = _follow(p, k, lam, vec)
+    lam = np.take_along_axis(lam, orders, axis=2)
+    w, g, V = _vg_state(lam, k[:, :, None], p.b_ref[:, None, None])
+    m = p.omega.shape[1]
+    return Curves("vg", V[0].T, g[0].T, w[0].T, np.broadcast_to(k[0], (m, count)).copy())
+
+
 def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[float],
             b_ref: Sequence[float], *, v_max: Sequence[float],
             structural_damping: Sequence[float], k_grid: np.ndarray | None = None
