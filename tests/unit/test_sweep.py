@@ -172,10 +172,14 @@ def test_parallel_runs_match_the_serial_run_in_order(ud_box):
     assert [d for d, _ in calls] == sorted(d for d, _ in calls)
 
 
-def test_serial_progress_counts_every_point(ud_box):
+def test_serial_progress_counts_every_chunk(ud_box):
+    """In this process the points run in batches of SERIAL_CHUNK: progress after each."""
+    from solver.studies.executor import SERIAL_CHUNK
+
     calls = []
-    run_study(ud_box, PlyRotation(), [0.0, 0.1, 0.2], progress=lambda d, t: calls.append((d, t)))
-    assert calls == [(1, 3), (2, 3), (3, 3)]
+    values = [0.01 * i for i in range(SERIAL_CHUNK + 3)]
+    run_study(ud_box, PlyRotation(), values, progress=lambda d, t: calls.append((d, t)))
+    assert calls == [(SERIAL_CHUNK, len(values)), (len(values), len(values))]
 
 
 def test_bad_studies_fail_before_any_work(ud_box, monkeypatch):
