@@ -20,7 +20,7 @@ from wingviz.cli.common import (
     wing_path,
     workers_option,
 )
-from wingviz.cli.running import csv_cell, csv_folder, report, report_failures, run_with_progress
+from wingviz.cli.running import csv_folder, report, report_failures, run_with_progress, study_csv
 
 CSV_COLUMNS = ("sample", "divergence_speed_m_s", "flutter_speed_m_s", "critical", "flutter_mode",
                "flutter_hump", "margin", "no_stiffness")
@@ -92,16 +92,9 @@ def robust_table(r, below: tuple[float, ...] = ()):
 
 
 def _write_csv(r, path: str) -> None:
-    import csv
-
     from solver.io.results import robust_json
 
-    with open(path, "w", newline="", encoding="utf-8") as fh:
-        writer = csv.writer(fh)
-        columns = CSV_COLUMNS + (("error",) if r.failed else ())
-        writer.writerow(columns)
-        for row in robust_json(r)["samples"]:
-            writer.writerow([csv_cell(row[c]) if c != "error" else row.get(c, "") for c in columns])
+    study_csv(path, CSV_COLUMNS, robust_json(r)["samples"])
 
 
 @command()

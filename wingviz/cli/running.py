@@ -60,9 +60,23 @@ def csv_folder(path: str | None) -> None:
 
 
 def csv_cell(value) -> str:
-    """A CSV cell as ``sweep`` writes them: "none" for None, true/false, repr of numbers."""
+    """A CSV cell of a study: "none" for None, true/false, repr of numbers."""
     return "none" if value is None else str(value).lower() if isinstance(value, bool) else (
         repr(value) if isinstance(value, float) else str(value))
+
+
+def study_csv(path: str, columns, rows) -> None:
+    """A study's JSON ``rows`` (dicts) as CSV ``columns`` (:func:`csv_cell` cells), with an
+    ``error`` column (the failed rows' reasons, as text) when any row failed."""
+    import csv
+
+    rows = list(rows)
+    columns = list(columns) + (["error"] if any("error" in row for row in rows) else [])
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(columns)
+        for row in rows:
+            writer.writerow([row.get(c, "") if c == "error" else csv_cell(row[c]) for c in columns])
 
 
 def report(*, csv_path: str | None, write_csv: Callable[[str], None], plot: str | None,

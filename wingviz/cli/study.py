@@ -15,17 +15,14 @@ from wingviz.cli.common import (
     open_checkpoint,
     plot_path,
     refuse,
-    say,
     study_checkpoint,
     study_executor,
     wing_path,
     workers_option,
 )
-from wingviz.cli.running import report_failures, run_with_progress
+from wingviz.cli.running import csv_folder, report, report_failures, run_with_progress, study_csv
 
 _SWEEP_MAX_POINTS = 10000
-NONE = "none"
-"""What a CSV cell holds where there is no divergence or flutter (as the table shows it)."""
 
 
 def _sweep_range(text: str, option: str) -> list[float]:
@@ -136,21 +133,10 @@ def _sweep_table(result):
 
 def _sweep_csv(result, path: str) -> None:
     """The JSON points as CSV: "none" where there is none, true/false for the flags."""
-    import csv
-
     from solver import study_json
 
-    def cell(v):
-        return NONE if v is None else str(v).lower() if isinstance(v, bool) else repr(v)
-
     rows = study_json(result)["points"]
-    columns = list(rows[0]) + (["error"] if result.failed and "error" not in rows[0] else [])
-    with open(path, "w", newline="", encoding="utf-8") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(columns)
-        for row in rows:
-            writer.writerow([cell(row.get(c, "")) if c != "error" else row.get(c, "")
-                             for c in columns])
+    study_csv(path, [c for c in rows[0] if c != "error"], rows)
 
 
 @command()
@@ -180,11 +166,8 @@ def sweep(
 ) -> None:
     """Divergence and flutter against ply rotation, damage level or sweep angle (one study).
     Exit code 1 when the analysis of a point failed (the other points are all reported)."""
-    import json
     import math
-    from pathlib import Path
 
-    from rich.console import Console
     from rich.text import Text
 
     from solver import (
@@ -223,8 +206,7 @@ def sweep(
         chosen_study = DamageLevel(DamageSite(tuple(int_list(parts[0], "--damage elements")), skin,
                                               tuple(int_list(parts[2], "--damage plies"))))
     backend = study_executor(workers, scheduler, dask_local, len(values))   # checked now, run later
-    if csv_path and not Path(csv_path).resolve().parent.is_dir():
-        refuse(f"--csv: the folder of {csv_path!r} does not exist")
+    csv_folder(csv_path)
     path = wing_path(wing)
     model = load_wing(path)
     try:
@@ -236,30 +218,21 @@ def sweep(
         "sweep", f"{markup(model.name)}: {chosen_study.column.rstrip(' °')}", len(values),
         backend, recorded, lambda executor, progress, recorder: run_recorded(
             model, chosen_study, values, recorder, executor=executor, progress=progress))
-    out = []
-    try:
-        if csv_path:
-            _sweep_csv(result, csv_path)
-            out.append(f"CSV written to {csv_path}")
-        if plot:
-            import dataclasses
 
-            from wingviz.plots import sweep_plot
+    def draw(plot_file: str) -> None:
+        import dataclasses
 
-            good = tuple(p for p in result.points if p.error is None)   # failed: not plotted
-            sweep_plot(dataclasses.replace(result, points=good) if good else result, plot)
-            out.append(f"plot written to {plot}")
-    except OSError as err:
-        refuse(f"cannot write {err.filename}: {err.strerror}")
-    if as_json:
-        typer.echo(json.dumps(study_json(result), indent=2))
-        for line in out:
-            say(line, err=True)
-    else:
-        console = Console()
-        console.print(_sweep_table(result))
-        for line in _sweep_flags(result):
-            console.print(Text(f"note: {plain(line)}", style="yellow"))
-        for line in out:
-            say(line)
+        from wingviz.plots import sweep_plot
+
+        good = tuple(p for p in result.points if p.error is None)   # failed: not plotted
+        sweep_plot(dataclasses.replace(result, points=good) if good else result, plot_file)
+
+    def table():
+        from rich.console import Group
+
+        return Group(_sweep_table(result), *[Text(f"note: {plain(line)}", style="yellow")
+                                             for line in _sweep_flags(result)])
+
+    report(csv_path=csv_path, write_csv=lambda f: _sweep_csv(result, f), plot=plot, draw=draw,
+           as_json=as_json, document=lambda: study_json(result), table=table)
     report_failures(len(result.failed), len(values), "points", as_json)

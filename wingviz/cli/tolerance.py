@@ -20,7 +20,7 @@ from wingviz.cli.common import (
     wing_path,
     workers_option,
 )
-from wingviz.cli.running import csv_cell, csv_folder, report, report_failures, run_with_progress
+from wingviz.cli.running import csv_folder, report, report_failures, run_with_progress, study_csv
 
 CSV_COLUMNS = ("rank", "element", "skin", "ply", "fraction", "divergence_speed_m_s",
                "flutter_speed_m_s", "critical", "flutter_mode", "flutter_hump", "margin", "loss")
@@ -69,17 +69,10 @@ def tolerance_table(m, count: int | None = None):
 
 
 def _write_csv(m, path: str) -> None:
-    import csv
-
     from solver.io.results import tolerance_json
 
-    rows = sorted(tolerance_json(m)["sites"], key=lambda row: row["rank"] or len(m.sites) + 1)
-    columns = CSV_COLUMNS + (("error",) if m.failed else ())
-    with open(path, "w", newline="", encoding="utf-8") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(columns)
-        for row in rows:
-            writer.writerow([csv_cell(row[c]) if c != "error" else row.get(c, "") for c in columns])
+    study_csv(path, CSV_COLUMNS, sorted(tolerance_json(m)["sites"],
+                                        key=lambda row: row["rank"] or len(m.sites) + 1))
 
 
 def parse_skins(text: str) -> tuple[str, ...]:
