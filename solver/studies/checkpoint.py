@@ -168,18 +168,13 @@ def run_checkpointed(wing: Wing, study: Study, values: Sequence[float],
 
 
 Recorder = Callable[[Wing, Study, Sequence[float]], "Checkpoint | None"]
-"""Opens the checkpoint of a study (wing, study, values) before any work starts, or gives None."""
+"""Gives the checkpoint of a study (wing, study, values), or None; its owner closes it."""
 
 
 def run_recorded(wing: Wing, study: Study, values: Sequence[float], recorder: Recorder | None,
                  *, executor: Executor | None = None, progress: Progress | None = None
                  ) -> StudyResult:
-    """:func:`run_checkpointed` on the checkpoint ``recorder`` opens for this study (None, or
-    a recorder giving None: no checkpoint), closed when the study ends, however it ends."""
+    """:func:`run_checkpointed` on the checkpoint ``recorder`` gives for this study (None, or
+    a recorder giving None: no checkpoint)."""
     checkpoint = recorder(wing, study, values) if recorder else None
-    try:
-        return run_checkpointed(wing, study, values, checkpoint, executor=executor,
-                                progress=progress)
-    finally:
-        if checkpoint is not None:
-            checkpoint.close()
+    return run_checkpointed(wing, study, values, checkpoint, executor=executor, progress=progress)

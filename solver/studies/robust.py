@@ -229,7 +229,7 @@ def robustness(wing: Wing, scatter: PlyScatter, samples: int, *,
                executor: Executor | None = None, progress: Progress | None = None,
                recorder: Recorder | None = None) -> Robustness:
     """``samples`` samples of ``scatter`` of ``wing`` (see the module docstring), each an
-    analysis run on ``executor`` with ``progress`` and, when ``recorder`` opens one, a
+    analysis run on ``executor`` with ``progress`` and, when ``recorder`` gives one, a
     checkpoint (:func:`~solver.studies.checkpoint.run_recorded`)."""
     samples = check_samples(samples)
     nominal = StudyPoint.of(-1.0, Stages(size=1).analyze(wing))

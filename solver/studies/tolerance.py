@@ -201,7 +201,7 @@ def tolerance_map(wing: Wing, skins: Sequence[str] = DEFAULT_SKINS,
                   recorder: Recorder | None = None) -> ToleranceMap:
     """The damage-tolerance map of ``wing`` (see the module docstring): every ply of
     :func:`ply_sites` (``skins``, ``elements``) losing ``fraction`` of its stiffness in turn,
-    each an analysis run on ``executor`` with ``progress`` and, when ``recorder`` opens one,
+    each an analysis run on ``executor`` with ``progress`` and, when ``recorder`` gives one,
     a checkpoint (:func:`~solver.studies.checkpoint.run_recorded`)."""
     study = PlyLoss(ply_sites(wing, skins, elements), fraction)
     top = wing.analysis.max_speed
