@@ -428,12 +428,25 @@ def vg_curves(omega: np.ndarray, Q: AeroFn, density: float, b_ref: float, *, v_m
     p = VgProblem(np.array([omega], dtype=float), ForceBatch([Q]), np.array([density], dtype=float),
                   np.array([b_ref], dtype=float), np.array([v_max], dtype=float), np.zeros(1))
     k = reduced_frequency_grid(p.omega[0], float(b_ref), float(v_max), count)[None, :]
-    lam, vec = p.eig(np.arange(1), k)
-    orders, _ = _follow(p, k, lam, vec)
+    w, g, V, _, _ = _tracked(p, k)
+    return _curves(w[0], g[0], V[0], k[0])
+
+
+def _tracked(p: VgProblem, k: np.ndarray):
+    """The V-g eigen-sets of every design of ``p`` at its ``k`` (d, nk), in branch order
+    (:func:`_follow`): frequency, damping and speed (d, nk, m), the vectors (d, nk, m, m) and
+    the sub-sets of the unclear intervals."""
+    lam, vec = p.eig(np.arange(p.omega.shape[0]), k)
+    orders, subsets = _follow(p, k, lam, vec)
     lam = np.take_along_axis(lam, orders, axis=2)
+    vec = np.take_along_axis(vec, orders[:, :, None, :], axis=3)
     w, g, V = _vg_state(lam, k[:, :, None], p.b_ref[:, None, None])
-    m = p.omega.shape[1]
-    return Curves("vg", V[0].T, g[0].T, w[0].T, np.broadcast_to(k[0], (m, count)).copy())
+    return w, g, V, vec, subsets
+
+
+def _curves(w: np.ndarray, g: np.ndarray, V: np.ndarray, k: np.ndarray) -> Curves:
+    """The :class:`Curves` of one design's tracked sets (nk, m) at ``k`` (nk,)."""
+    return Curves("vg", V.T, g.T, w.T, np.broadcast_to(k, (w.shape[1], len(k))).copy())
 
 
 def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[float],
@@ -454,17 +467,13 @@ def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[
     p = VgProblem(np.array(omega, dtype=float), ForceBatch(Q), np.array(density, dtype=float),
                   np.array(b_ref, dtype=float), np.array(v_max, dtype=float),
                   np.array(structural_damping, dtype=float))
-    nd, m = p.omega.shape
+    nd = p.omega.shape[0]
     if k_grid is None:
         k = np.array([reduced_frequency_grid(p.omega[d], p.b_ref[d], p.v_max[d])
                       for d in range(nd)])
     else:
         k = np.broadcast_to(np.asarray(k_grid, dtype=float), (nd, len(k_grid))).copy()
-    lam, vec = p.eig(np.arange(nd), k)                                 # (d, nk, m[, m])
-    orders, subsets = _follow(p, k, lam, vec)
-    lam = np.take_along_axis(lam, orders, axis=2)
-    vec = np.take_along_axis(vec, orders[:, :, None, :], axis=3)
-    w, g, V = _vg_state(lam, k[:, :, None], p.b_ref[:, None, None])   # (d, nk, m)
+    w, g, V, vec, subsets = _tracked(p, k)                             # (d, nk, m[, m])
     g_s = p.structural_damping
     excess = g - g_s[:, None, None]
     maxima = _maxima(p, k, g, w, V, vec, subsets)
@@ -542,9 +551,7 @@ def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[
         last = w[n, -1]
         slow = np.isfinite(last) & (last < 0.05 * p.omega[n])
         div = float(np.min(V[n, -1][slow])) if slow.any() else None
-        curves = Curves("vg", V[n].T, g[n].T, w[n].T,
-                        np.broadcast_to(k[n], (m, k.shape[1])).copy())
-        out.append(FlutterSolution(curves, tuple(crossings[n]), div,
+        out.append(FlutterSolution(_curves(w[n], g[n], V[n], k[n]), tuple(crossings[n]), div,
                                    vec[n].transpose(2, 0, 1), peaks[peaks.design == n],
                                    float(limit[n])))
     return out
