@@ -185,18 +185,13 @@ RESUME_OPTION = typer.Option(None, "--resume", metavar="FILE",
                                   "again, new ones are appended (started if FILE is missing).")
 
 
-def study_executor(workers: int | None, scheduler: str | None, dask_local: int | None,
-                   points: int, every_cpu: int = 16):
-    """A context giving the executor the options ask for: a Dask cluster (``--scheduler``,
-    else ``$WINGVIZ_SCHEDULER`` unless ``--workers`` or ``--dask-local`` is given, or
-    ``--dask-local N``: its dashboard URL printed on stderr), else ``workers`` local
-    processes (default: every CPU for ``every_cpu`` points or more). Bad options (or Dask
-    missing) are refused at once, an unusable cluster when the context is entered (exit 2);
-    a cluster started here ends with the block."""
-    import contextlib
+def check_backend(workers: int | None, scheduler: str | None, dask_local: int | None
+                  ) -> str | None:
+    """Refuse at once (exit 2) backend options that cannot be used: a count below 1, more than
+    one place to run, a cluster without Dask installed. Gives the scheduler the study goes to:
+    ``--scheduler``, else ``$WINGVIZ_SCHEDULER`` unless ``--workers`` or ``--dask-local`` is
+    given (None: local processes, or the ``--dask-local`` cluster)."""
     import os
-
-    from solver.studies.executor import local
 
     for option, value in (("--workers", workers), ("--dask-local", dask_local)):
         if value is not None and value < 1:
@@ -207,6 +202,28 @@ def study_executor(workers: int | None, scheduler: str | None, dask_local: int |
         refuse(f"{' and '.join(given)} exclude each other: give one place to run the study")
     if not given and os.environ.get(SCHEDULER_ENV, "").strip():
         scheduler = os.environ[SCHEDULER_ENV].strip()
+    if scheduler is not None or dask_local is not None:
+        try:
+            import wingviz.cluster  # noqa: F401  (the dask extra)
+        except ImportError as err:
+            refuse(f"{'--scheduler' if scheduler else '--dask-local'} needs Dask ({err}): "
+                   'pip install "wingviz[dask]"')
+    return scheduler
+
+
+def study_executor(workers: int | None, scheduler: str | None, dask_local: int | None,
+                   points: int, every_cpu: int = 16):
+    """A context giving the executor the options ask for (:func:`check_backend`: bad ones are
+    refused at once): a Dask cluster (the scheduler, or ``--dask-local N``: its dashboard URL
+    printed on stderr), else ``workers`` local processes (default: every CPU for ``every_cpu``
+    points or more). An unusable cluster is refused when the context is entered (exit 2); a
+    cluster started here ends with the block."""
+    import contextlib
+    import os
+
+    from solver.studies.executor import local
+
+    scheduler = check_backend(workers, scheduler, dask_local)
     if scheduler is None and dask_local is None:
         n = workers or ((os.cpu_count() or 1) if points >= every_cpu else 1)
         return contextlib.nullcontext(local(n))
@@ -216,11 +233,7 @@ def study_executor(workers: int | None, scheduler: str | None, dask_local: int |
 def _dask_executor(scheduler: str | None, dask_local: int | None):
     import contextlib
 
-    try:
-        from wingviz import cluster
-    except ImportError as err:
-        refuse(f"{'--scheduler' if scheduler else '--dask-local'} needs Dask ({err}): "
-               'pip install "wingviz[dask]"')
+    from wingviz import cluster
 
     @contextlib.contextmanager
     def running():

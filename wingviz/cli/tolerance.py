@@ -9,6 +9,7 @@ from wingviz.cli.common import (
     DASK_LOCAL_OPTION,
     RESUME_OPTION,
     SCHEDULER_OPTION,
+    check_backend,
     command,
     int_list,
     load_wing,
@@ -146,7 +147,7 @@ def tolerance(
     chosen = None if elements is None else int_list(elements, "--elements")
     plot_path(plot)
     csv_folder(csv_path)
-    study_executor(workers, scheduler, dask_local, 0)      # bad options refused before any work
+    check_backend(workers, scheduler, dask_local)           # bad options refused before any work
     saved = study_checkpoint(checkpoint, resume)
     path = wing_path(wing)
     model = load_wing(path)
