@@ -20,7 +20,7 @@ Pure numpy + scipy; arrays in, arrays out.
 from __future__ import annotations
 
 import numpy as np
-from scipy.special import hankel2
+from scipy.special import j0, j1, y0, y1
 
 #: Order of the first axis of :func:`strip_coefficients` and :func:`steady_strip_coefficients`.
 COEFFICIENT_NAMES = ("L_w", "L_tau", "L_theta", "L_tau'", "M_w", "M_tau", "M_theta", "M_tau'")
@@ -34,20 +34,21 @@ def theodorsen(k) -> np.ndarray:
 
     ``k`` [-]: reduced frequency omega b / V, any shape, k >= 0 (``inf`` allowed). Returns a
     complex array of the same shape; C(0) = 1 exactly, C(inf) = 1/2.
-    Computed as 1 / (1 + i H0/H1), which stays finite as H1 grows like 2/(pi k).
+    Computed as 1 / (1 + i H0/H1), which stays finite as H1 grows like 2/(pi k), with
+    H_n(2)(k) = J_n(k) - i Y_n(k) for real k (the real-argument Bessel functions, several times
+    faster than the complex Hankel routine).
     """
     k = np.asarray(k, dtype=float)
     if np.any(np.isnan(k)):
         raise ValueError("theodorsen: reduced frequency k is NaN")
     if np.any(k < 0):
         raise ValueError(f"theodorsen: reduced frequency k must be >= 0, got min {k.min()!r}")
-    # strips of a uniform wing share their k: evaluate the Hankel functions once per value
-    values, where = np.unique(k, return_inverse=True)
-    regular = (values >= _K_TINY) & np.isfinite(values)
-    kr = np.where(regular, values, 1.0)
-    c = 1.0 / (1.0 + 1j * hankel2(0, kr) / hankel2(1, kr))
-    c = np.where(regular, c, np.where(np.isinf(values), 0.5 + 0j, 1.0 + 0j))
-    return np.asarray(c, dtype=complex)[where.reshape(k.shape)]
+    regular = (k >= _K_TINY) & np.isfinite(k)
+    kr = np.where(regular, k, 1.0)
+    h0 = j0(kr) - 1j * y0(kr)
+    h1 = j1(kr) - 1j * y1(kr)
+    c = 1.0 / (1.0 + 1j * h0 / h1)
+    return np.where(regular, c, np.where(np.isinf(k), 0.5 + 0j, 1.0 + 0j))
 
 
 def downwash_point(a_c, lift_slope) -> np.ndarray:

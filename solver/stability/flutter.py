@@ -20,7 +20,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 from scipy.optimize import brentq, linear_sum_assignment
-from scipy.optimize.elementwise import find_minimum, find_root
+
+from solver.stability import refine
 
 AeroFn = Callable[[np.ndarray], np.ndarray]
 """Maps reduced frequencies (nk,) to generalised aerodynamic matrices (nk, m, m): Q(k) per
@@ -103,7 +104,8 @@ class Peaks:
     and ``reduced_frequency``, the ``sampled`` g it was refined from and the bracket ``lo``
     < ``hi`` in k (each (c,)), and the reference vectors ``refs`` (m, c) it was followed by.
     Those that rise within HUMP_PROBE of g_s at any speed up to ``v_max``, the others up to
-    the critical flutter speed (FlutterSolution.peak_limit)."""
+    the critical flutter speed (FlutterSolution.peak_limit), and those of the critical
+    hump."""
 
     design: np.ndarray
     branch: np.ndarray
@@ -132,7 +134,8 @@ class FlutterSolution:
     frequency falls to zero tends to as k -> 0 (V-g's view of divergence), and ``vectors``
     (m, p, m): each branch's eigenvector at each curve point (what a refinement on a branch
     starts from, :mod:`solver.stability.margins`); V-g's refined damping maxima ``peaks``,
-    every one whose grid point lies at most at ``peak_limit`` [m/s] (the critical speed)."""
+    every one whose grid point lies at most at ``peak_limit`` [m/s] (the critical speed),
+    and the critical hump's (on its branch between its onset and its recovery)."""
 
     curves: Curves
     crossings: tuple[Crossing, ...]
@@ -273,11 +276,12 @@ def _follow(p: VgProblem, k: np.ndarray, lam: np.ndarray, vec: np.ndarray
         sub_lam = np.take_along_axis(sub_lam, at, axis=2)
         sub_vec = np.take_along_axis(sub_vec, at[:, :, None, :], axis=3)
     order = np.argsort(-lam[:, 0].real, axis=1)
-    out = [order]
-    for step in np.moveaxis(raw, 1, 0):
-        order = np.take_along_axis(step, order, axis=1)
-        out.append(order)
-    orders = np.stack(out, axis=1)
+    orders = np.empty(lam.shape, dtype=order.dtype)
+    orders[:, 0] = order
+    rows = np.arange(len(order))[:, None]
+    for n in range(raw.shape[1]):
+        order = raw[:, n][rows, order]
+        orders[:, n + 1] = order
     if len(d):                                                         # into branch order
         o = orders[d, i]
         sub_lam = np.take_along_axis(sub_lam, o[:, None, :], axis=2)
@@ -322,31 +326,12 @@ def branch_excess(omega2, aero, ks, refs, target):
     return _damping(lj) - target, lj, vj
 
 
-def elementwise(f: Callable[[np.ndarray, np.ndarray], np.ndarray]):
-    """``f(x, n)`` on flat arrays, called with the broadcast shapes scipy's elementwise
-    solvers use (``n``: the element's index)."""
-    def call(x, n):
-        shape = np.broadcast_shapes(np.shape(x), np.shape(n))
-        flat = f(np.broadcast_to(x, shape).ravel(), np.broadcast_to(n, shape).ravel())
-        return flat.reshape(shape)
-    return call
-
-
-def maximise(f, x1, x2, x3, tolerances: dict, status: bool = False):
-    """The maximisers of ``f(x, n)`` (n: the element's index) bracketed by x1 < x2 < x3 (c,)
-    with f(x2) >= f(x1), f(x3), all at once (Chandrupatla's bracketing minimiser on -f); x2
-    where the refinement fails (and, with ``status``, which succeeded)."""
-    res = find_minimum(elementwise(lambda x, n: -f(x, n)), (x1, x2, x3),
-                       args=(np.arange(len(x2)),), tolerances=tolerances)
-    ok = np.asarray(res.success)
-    x = np.where(ok, res.x, x2)
-    return (x, ok) if status else x
-
-
-PEAK_TOLERANCES = {"xatol": 1e-8, "fatol": 1e-12}
-"""Refinement of a damping maximum, in ln k (V-g) and g."""
-ROOT_TOLERANCES = {"xatol": 0.0, "xrtol": 1e-13, "fatol": 0.0}
-"""Refinement of a crossing g = g_s: k to 1e-13 (Chandrupatla's bracketing root finder)."""
+PEAK_XTOL = 1e-8
+"""Refinement of a V-g damping maximum: ln k to this (:func:`refine.maxima`)."""
+PEAK_STEP = (1e-5, 1e-3)
+"""Its central differences in ln k (their round-off in g' stays below 1e-10)."""
+ROOT_XTOL = 1e-12
+"""Refinement of a crossing g = g_s: ln k, so k relatively, to this (:func:`refine.roots`)."""
 
 
 class ForceBatch:
@@ -491,6 +476,12 @@ def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[
     d, i, j = np.nonzero(change)
     lo, hi, g_lo, g_hi = k[d, i + 1], k[d, i], b[d, i, j], a[d, i, j]
     refs = vec[d, i, :, j].T
+    # each starting from the root of the cubic through the grid points i - 1 .. i + 2
+    around = np.clip(i[:, None] + np.arange(-1, 3), 0, k.shape[1] - 1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        start = refine.cubic_root(np.log(k[d[:, None], around]),
+                                  excess[d[:, None], around, j[:, None]], np.log(lo), np.log(hi))
+    start[(i == 0) | (i + 2 >= k.shape[1])] = np.nan
     # ... and both sides of every hump that rises above g_s only between grid points
     # (a maximum that rises above g_s: from it to the grid points either side; those the
     # grid's sign changes already bracket are found twice and kept once, those whose grid
@@ -512,7 +503,8 @@ def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[
     g_lo = np.concatenate([g_lo, outer, htop])
     g_hi = np.concatenate([g_hi, htop, outer])
     refs = np.concatenate([refs, hrefs, hrefs], axis=1)
-    kc, lc, vc = _roots(p, d, lo, hi, refs)
+    start = np.concatenate([start, np.full(2 * len(hd), np.nan)])
+    kc, lc, vc = _roots(p, d, lo, hi, g_lo, g_hi, refs, start)
 
     crossings: list[list[Crossing]] = [[] for _ in range(nd)]
     for n in range(len(d)):
@@ -537,14 +529,25 @@ def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[
         crossings[dn].append(Crossing(float(wc * p.b_ref[dn] / kc[n]), float(wc), float(kc[n]),
                                       jn, onset, vc[:, n], rise, resolution_reason(rise)))
 
-    # then the maxima below each design's critical speed (its margins)
+    # then the maxima below each design's critical speed (its margins), and those of the
+    # critical hump, between its onset and its recovery (its peak, for the hump's note)
     limit = p.v_max.copy()
+    hump = np.full((nd, 3), [-1.0, np.inf, -np.inf])          # branch, k from, k to
     for n in range(nd):
         crossings[n].sort(key=lambda c: c.speed_m_s)
-        onsets = [c.speed_m_s for c in crossings[n] if c.onset and not c.set_aside]
-        limit[n] = min(onsets, default=limit[n])
+        onsets = [c for c in crossings[n] if c.onset and not c.set_aside]
+        if onsets:
+            first = onsets[0]
+            limit[n] = first.speed_m_s
+            ends = [c.reduced_frequency for c in crossings[n] if c.branch == first.branch
+                    and not c.onset and c.speed_m_s > first.speed_m_s]
+            if ends:
+                hump[n] = first.branch, ends[0], first.reduced_frequency
+    k2 = np.exp(maxima.x2)
+    h = hump[maxima.design]
     with np.errstate(invalid="ignore"):
-        below = ~near & (maxima.speed <= limit[maxima.design])
+        below = ~near & ((maxima.speed <= limit[maxima.design])
+                         | ((maxima.branch == h[:, 0]) & (k2 > h[:, 1]) & (k2 < h[:, 2])))
     peaks = Peaks.join(peaks, _refine_maxima(p, maxima[below]))
     out = []
     for n in range(nd):
@@ -582,7 +585,7 @@ def _maxima(p: VgProblem, k: np.ndarray, g: np.ndarray, w: np.ndarray, V: np.nda
     refs = vec[d, i, :, j].T
     # k falls along a V-g branch: the bracket runs from the right neighbour to the left
     x1, x2, x3 = np.log(k_right[d, i]), np.log(k[d, i]), np.log(k_left[d, i])
-    sampled = g[d, i, j]
+    sampled, g1, g3 = g[d, i, j], right[d, i, j], left[d, i, j]
     index = i
     if len(t.design):                  # and the maxima among an unclear interval's sub-sets
         seq = np.concatenate([g[t.design, t.index][:, None], gs,
@@ -602,18 +605,20 @@ def _maxima(p: VgProblem, k: np.ndarray, g: np.ndarray, w: np.ndarray, V: np.nda
         x2 = np.concatenate([x2, np.log(full[c_, s_ + 1])])
         x3 = np.concatenate([x3, np.log(full[c_, s_])])
         sampled = np.concatenate([sampled, gs[c_, s_, j_]])
+        g1 = np.concatenate([g1, seq[c_, s_ + 2, j_]])
+        g3 = np.concatenate([g3, seq[c_, s_, j_]])
         refs = np.concatenate([refs, t.vec[c_, s_, :, j_].T], axis=1)
     # the highest grid point of each maximum's bracket (a sub-set's: its interval's ends)
     after = np.where(np.arange(len(d)) < len(i), index, np.minimum(index + 1, g.shape[1] - 1))
     grid_top = np.fmax(g[d, index, j], g[d, after, j])
-    return _Maxima(d, j, index, x1, x2, x3, sampled, refs, V[d, index, j], grid_top)
+    return _Maxima(d, j, index, x1, x2, x3, sampled, g1, g3, refs, V[d, index, j], grid_top)
 
 
 @dataclass(frozen=True)
 class _Maxima:
     """Sampled damping maxima (c,): design, branch, grid index, the bracket x1 < x2 < x3 in
-    ln k, the sampled g, reference vectors (m, c), the speed of the grid point and the
-    highest g of the grid points it lies on or between."""
+    ln k, the sampled g at x2 and the tracked g at x1 and x3, reference vectors (m, c), the
+    speed of the grid point and the highest g of the grid points it lies on or between."""
 
     design: np.ndarray
     branch: np.ndarray
@@ -622,6 +627,8 @@ class _Maxima:
     x2: np.ndarray
     x3: np.ndarray
     sampled: np.ndarray
+    g1: np.ndarray
+    g3: np.ndarray
     refs: np.ndarray
     speed: np.ndarray
     grid_top: np.ndarray
@@ -635,8 +642,6 @@ def _refine_maxima(p: VgProblem, found_: _Maxima) -> Peaks:
     picked by correlation with its reference vector), all designs at once."""
     d, j, index, sampled = found_.design, found_.branch, found_.index, found_.sampled
     x1, x2, x3, refs = found_.x1, found_.x2, found_.x3, found_.refs.copy()
-
-
     zero = np.zeros(len(d))
     if not len(d):
         return Peaks(d, j, index, zero, zero, zero, zero, sampled, zero, zero, refs)
@@ -644,7 +649,9 @@ def _refine_maxima(p: VgProblem, found_: _Maxima) -> Peaks:
     def damping(x, n):
         return p.excess(d[n], np.exp(x)[:, None], refs[:, n], zero[n])[0][:, 0]
 
-    found, ok = maximise(damping, x1, x2, x3, PEAK_TOLERANCES, status=True)
+    first = refine.maxima(damping, x1, x2, x3, PEAK_XTOL, (found_.g1, sampled, found_.g3),
+                          PEAK_STEP)
+    found, ok = first.x, first.ok
     if not ok.all():
         # a bracket too wide for the branch's vector to pick it all along: sampled on
         # SUB_POINTS between the grid points (one solve), followed by MAC outward from the
@@ -665,8 +672,9 @@ def _refine_maxima(p: VgProblem, found_: _Maxima) -> Peaks:
                        SUB_POINTS)
         rows = np.arange(len(f))
         refs[:, f] = vs[rows, best].T
-        found[f] = maximise(lambda x, n: damping(x, f[n]), xs[rows, best - 1], xs[rows, best],
-                            xs[rows, best + 1], PEAK_TOLERANCES)
+        found[f] = refine.maxima(lambda x, n: damping(x, f[n]), xs[rows, best - 1],
+                                 xs[rows, best], xs[rows, best + 1], PEAK_XTOL,
+                                 step_range=PEAK_STEP).x
     kp = np.exp(found)
     gp, lam, _ = p.excess(d, kp[:, None], refs, zero)
     re = lam[:, 0].real
@@ -675,28 +683,28 @@ def _refine_maxima(p: VgProblem, found_: _Maxima) -> Peaks:
                  np.exp(x3), refs)
 
 
-def _roots(p: VgProblem, design: np.ndarray, lo: np.ndarray, hi: np.ndarray, refs: np.ndarray):
+def _roots(p: VgProblem, design: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+           g_lo: np.ndarray, g_hi: np.ndarray, refs: np.ndarray, start: np.ndarray):
     """Where the branches of ``refs`` (m, c) reach g = g_s of their ``design`` (c,) inside
-    [lo, hi] (c,), all at once (Chandrupatla's bracketing root finder in k, each evaluation
-    picking the root that correlates with the reference vector). Returns k (c,), λ (c,),
-    vectors (m, c); k is NaN where the branch was lost (no sign change on re-solving, or
-    Re λ <= 0)."""
+    [lo, hi] (c,), where g - g_s is ``g_lo`` and ``g_hi`` (opposite signs; ±inf: known by
+    sign only), all at once (:func:`refine.roots` in ln k from ``start`` where finite, each
+    evaluation picking the root that correlates with the reference vector). Returns k (c,), λ (c,), vectors (m, c); k is
+    NaN where the branch was lost (the bracket closed on a jump from one branch to another,
+    or Re λ <= 0)."""
     c = len(design)
     if not c:
         return np.zeros(0), np.zeros(0, complex), np.zeros((p.omega.shape[1], 0), complex)
     g_s = p.structural_damping[design]
 
     def excess(x, n):
-        return p.excess(design[n], x[:, None], refs[:, n], g_s[n])[0][:, 0]
+        return p.excess(design[n], np.exp(x)[:, None], refs[:, n], g_s[n])[0][:, 0]
 
     with np.errstate(invalid="ignore"):
-        res = find_root(elementwise(excess), (lo, hi), args=(np.arange(c),),
-                        tolerances=ROOT_TOLERANCES)
-    root = np.asarray(res.x, dtype=float)
-    lost = ~np.asarray(res.success) | ~np.isfinite(root)
+        found = refine.roots(excess, np.log(lo), np.log(hi), g_lo, g_hi, ROOT_XTOL, start)
+    root = np.exp(found.x)
+    lost = ~found.ok | ~np.isfinite(root)
     _, lam, vec = p.excess(design, np.where(lost, lo, root)[:, None], refs, g_s)
     return np.where(lost, np.nan, root), lam[:, 0], vec[:, 0].T
-
 
 
 def pk_step(omega2, Q, density, b_ref, V, k, refs, g_s, tol=1e-9, iterations=60):

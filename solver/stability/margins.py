@@ -3,13 +3,13 @@
 A branch's least-stable point is the highest interior local maximum of its damping g along
 the branch (V-g: the structural damping it needs; p-k: 2 Re p / Im p) at speeds up to a
 ``limit`` (the critical flutter speed, or the searched range when there is none). It is
-refined on the branch itself, not read off the grid: Chandrupatla's bracketing minimiser
-(``scipy.optimize.elementwise.find_minimum``) on -g, started from the grid maximum and its two
-neighbours, every iteration one batched solve of the method's own eigenproblem for all the
-maxima at once (V-g in log k, each root picked by correlation with the branch's vector at the
-grid maximum; p-k in V, each point a converged p-k iteration). Points below ``SLOW_BRANCH`` of
-the branch's natural frequency (the divergence branch beyond V_d) are not oscillatory and are
-left out. The functions work on any :class:`~solver.stability.flutter.FlutterSolution` (its
+refined on the branch itself, not read off the grid: Newton's method on dg/dx by central
+differences (:func:`solver.stability.refine.maxima`), started from the parabola through the
+grid maximum and its two neighbours, every round one batched solve of the method's own
+eigenproblem for all the maxima at once (V-g in log k, each root picked by correlation with
+the branch's vector at the grid maximum; p-k in log V, each point a converged p-k
+iteration). Points below ``SLOW_BRANCH`` of the branch's natural frequency (the divergence
+branch beyond V_d) are not oscillatory and are left out. The functions work on any :class:`~solver.stability.flutter.FlutterSolution` (its
 curves and branch vectors), whatever grid produced it.
 """
 from __future__ import annotations
@@ -20,16 +20,17 @@ import numpy as np
 
 from solver.stability.flutter import (
     G_RESOLUTION,
-    PEAK_TOLERANCES,
+    PEAK_STEP,
+    PEAK_XTOL,
     SLOW_BRANCH,
     AeroFn,
     Crossing,
     FlutterSolution,
     branch_excess,
     inertial_form,
-    maximise,
     pk_step,
 )
+from solver.stability.refine import maxima
 
 NEAR_NEUTRAL = 0.01
 """A branch whose least-stable point comes within this of the neutral level (g_s for V-g, 0
@@ -98,8 +99,8 @@ def vg_maxima(omega: np.ndarray, Q: AeroFn, density: float, b_ref: float, refs: 
     def damping(x, n):
         return branch_excess(omega2, aero, np.exp(x)[:, None], refs[:, n], 0.0)[0][:, 0]
 
-    k = np.exp(maximise(damping, np.log(k1), np.log(k2), np.log(k3),
-                         PEAK_TOLERANCES))
+    k = np.exp(maxima(damping, np.log(k1), np.log(k2), np.log(k3), PEAK_XTOL,
+                      step_range=PEAK_STEP).x)
     g, lam, _ = branch_excess(omega2, aero, k[:, None], refs, 0.0)
     re = lam[:, 0].real
     w = np.where(re > 0, 1.0 / np.sqrt(np.where(re > 0, re, 1.0)), np.nan)
@@ -122,7 +123,8 @@ def pk_maxima(omega: np.ndarray, Q: AeroFn, density: float, b_ref: float,
         p = solve(V, n)[0]
         return 2 * p.real / np.maximum(p.imag, 1e-300)
 
-    V = maximise(damping, V1, V2, V3, {"xrtol": 1e-8, "fatol": 1e-12})
+    V = np.exp(maxima(lambda x, n: damping(np.exp(x), n), np.log(V1), np.log(V2), np.log(V3),
+                      PEAK_XTOL, step_range=PEAK_STEP).x)                         # in ln V
     p, k, _ = solve(V, np.arange(len(V)))
     return BranchPoints(2 * p.real / np.maximum(p.imag, 1e-300), p.imag, V, k)
 

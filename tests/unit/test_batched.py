@@ -75,7 +75,9 @@ def test_a_doublet_lattice_study_batched_equals_each_point_alone():
     values = [math.radians(v) for v in (0.0, 20.0, 45.0, 90.0, 135.0)]
     batched, alone = _batched_and_alone(wing, PlyRotation(), values)
     assert _differences(batched, alone) == []
-    assert sum(p.flutter_speed_m_s is not None for p in batched) == 4     # not vacuous
+    # not vacuous: every design flutters (at 45 deg at 388.3 m/s, where p-k and a
+    # 3000-point V-g grid put it too)
+    assert all(p.flutter_speed_m_s is not None for p in batched)
 
 
 def test_a_density_study_shares_the_structure_and_batches_the_flutter_problems():

@@ -1,0 +1,193 @@
+"""Bracketed refinement of many scalar functions at once: roots and maxima by Newton's method
+on finite differences, safeguarded by the bracket.
+
+Every function is ``f(x, n)`` on flat arrays: the values at points ``x`` (N,) of elements
+``n`` (N,) (indices into the brackets), so that each round of the iteration is one call for
+every element still active and every difference point of it — one batched eigen-solve for the
+flutter solvers. Each element's iterates depend on its own values only, so an element's answer
+is the same in any batch. Newton's steps converge quadratically (up to the differences'
+relative error, 1e-7 or below), so a root to 1e-13 takes 3 or 4 rounds from a bracket of the
+V-g grid, where a bracketing method without derivatives takes 10 or more; a step that would
+leave the bracket, or a derivative of the wrong sign, is replaced by bisection.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+Fn = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+ROUNDS = 40
+"""The most rounds of either iteration (bisection alone halves a bracket 40 times)."""
+ROOT_STEP = 1e-7
+"""The forward difference of the root iteration (absolute, in its variable)."""
+ROOT_JUMP = 1e-6
+"""A bracket that closes by bisection on a point where |f| exceeds this has closed on a
+jump of f (another branch picked across it), not on a root."""
+ROOT_NOISE = 1e-12
+"""A root iteration still moving when its rounds run out has found a root where |f| is
+below this."""
+F_NOISE = 1e-15
+"""The round-off of the functions refined (a damping g of order 1 or below): a root where
+|f| is below it is as close as f can tell."""
+
+
+@dataclass(frozen=True)
+class Refined:
+    """Refined points (c,): ``x``, the value ``f`` there and ``ok`` (converged, finite)."""
+
+    x: np.ndarray
+    f: np.ndarray
+    ok: np.ndarray
+
+
+def _values(f: Fn, x: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """``f`` at points ``x`` (c, p) of elements ``n`` (c,) -> (c, p), in one call."""
+    c, p = x.shape
+    return np.asarray(f(x.ravel(), np.repeat(n, p)), dtype=float).reshape(c, p)
+
+
+def cubic_root(x: np.ndarray, f: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The root in (a, b) (c,) of the cubic through the samples ``x``, ``f`` (c, 4) (NaN
+    where a sample is not finite or the root leaves the bracket): Newton's method on the
+    cubic from the secant point of (a, b), a starting point for :func:`roots` far closer than
+    the secant's when the samples come from a grid around the bracket."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fa, fb = _lagrange(x, f, a), _lagrange(x, f, b)
+        r = a + fa / (fa - fb) * (b - a)
+        for _ in range(4):
+            h = 1e-6 * (b - a)
+            v = _lagrange(x, f, r)
+            r = r - v * h / (_lagrange(x, f, r + h) - v)
+    good = np.all(np.isfinite(f), axis=1) & np.isfinite(r) & (r > a) & (r < b)
+    return np.where(good, r, np.nan)
+
+
+def _lagrange(x: np.ndarray, f: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """The polynomial through the samples ``x``, ``f`` (c, n) at ``at`` (c,)."""
+    out = np.zeros(len(at))
+    for i in range(x.shape[1]):
+        term = f[:, i].copy()
+        for j in range(x.shape[1]):
+            if j != i:
+                term *= (at - x[:, j]) / (x[:, i] - x[:, j])
+        out += term
+    return out
+
+
+def roots(f: Fn, a: np.ndarray, b: np.ndarray, fa: np.ndarray, fb: np.ndarray,
+          xtol: float, start: np.ndarray | None = None) -> Refined:
+    """Roots of ``f`` in the brackets a < b (c,) where the values ``fa``, ``fb`` (c,) differ
+    in sign (either may be ±inf: a side known only by its sign), to ``xtol`` in x. Starts at
+    ``start`` where it is inside the bracket, else at the secant point of the bracket (its
+    middle when a value is infinite); each round
+    evaluates f at x and x + ROOT_STEP; it stops where |f| <= F_NOISE, or takes Newton's
+    step unevaluated where the error after it (from f''/f' of the last two slopes) is below
+    ``xtol`` or the step below 0.1 √xtol. ``ok`` False where f turned non-finite, the bracket closed
+    on a jump of f instead of a root, or the rounds ran out with |f| above ROOT_NOISE."""
+    a, b = a.astype(float).copy(), b.astype(float).copy()
+    fa = fa.astype(float).copy()
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = fa / (fa - fb)
+    x = np.where(np.isfinite(t) & (t > 0) & (t < 1), a + t * (b - a), 0.5 * (a + b))
+    if start is not None:
+        x = np.where(np.isfinite(start) & (start > a) & (start < b), start, x)
+    fx = np.full(len(a), np.nan)
+    ok = np.zeros(len(a), dtype=bool)
+    x_prev, slope_prev = np.full(len(a), np.nan), np.full(len(a), np.nan)
+    active = np.flatnonzero(np.isfinite(a))
+    for _ in range(ROUNDS):
+        if not len(active):
+            break
+        xa = x[active]
+        v = _values(f, np.stack([xa, xa + ROOT_STEP], axis=1), active)
+        f0, slope = v[:, 0], (v[:, 1] - v[:, 0]) / ROOT_STEP
+        fx[active] = f0
+        bad = ~np.isfinite(f0)
+        same = np.sign(f0) == np.sign(fa[active])                   # the root is above x
+        lo = np.where(same, xa, a[active])
+        hi = np.where(same, b[active], xa)
+        fa[active] = np.where(same, f0, fa[active])
+        a[active], b[active] = lo, hi
+        with np.errstate(invalid="ignore", divide="ignore"):
+            step = -f0 / slope
+            # the error after the step: C |step| (|step| + ROOT_STEP), C = |f''/2f'| from
+            # the last two slopes (unknown in the first round: no step is taken unevaluated
+            # unless it is below 0.1 √xtol)
+            curv = np.abs((slope - slope_prev[active]) / (xa - x_prev[active]) / (2 * slope))
+            after = curv * np.abs(step) * (np.abs(step) + ROOT_STEP)
+        x_prev[active], slope_prev[active] = xa, slope
+        nxt = np.clip(xa + step, lo, hi)
+        inside = np.isfinite(step) & (xa + step > lo) & (xa + step < hi)
+        small = np.abs(f0) <= F_NOISE                           # f at its round-off
+        last = small | inside & ((np.abs(step) <= 0.1 * np.sqrt(xtol))
+                                 | (np.isfinite(after) & (after <= xtol)))
+        closed = ~last & (hi - lo <= xtol)
+        ok[active] = ~bad & (last | closed & (np.abs(f0) <= ROOT_JUMP))
+        x[active] = np.where(small | bad | closed, xa,
+                             np.where(inside | last, nxt, 0.5 * (lo + hi)))
+        active = active[~(last | closed | bad)]
+    # rounds run out with f at the level of its round-off: a root all the same
+    ok[active] = np.abs(fx[active]) <= ROOT_NOISE
+    return Refined(x, fx, ok)
+
+
+def maxima(f: Fn, x1: np.ndarray, x2: np.ndarray, x3: np.ndarray, xtol: float,
+           values: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+           step_range: tuple[float, float] = (1e-6, 1e-3)) -> Refined:
+    """Maximisers of ``f`` bracketed by x1 < x2 < x3 (c,) with f(x2) >= f(x1), f(x3), to
+    ``xtol`` in x: from the vertex of the parabola through the bracket (its ``values`` if
+    known, else evaluated), Newton's method on f' with central differences (x and x ± h,
+    h a hundredth of the last step within ``step_range`` (min, max): their error, h², stays
+    below that of x), the bracket narrowed by the sign of
+    f'; it stops at a step below 0.1 √xtol (taking it). ``f`` is the value at the last point
+    evaluated. ``ok`` False where f turned non-finite or the rounds ran out; x2 and f(x2)
+    there."""
+    c = len(x2)
+    rows = np.arange(c)
+    if values is None:
+        v = _values(f, np.stack([x1, x2, x3], axis=1), rows)
+        f1, f2, f3 = v[:, 0], v[:, 1], v[:, 2]
+    else:
+        f1, f2, f3 = values
+    a, b = x1.astype(float).copy(), x3.astype(float).copy()
+    d1, d3 = x2 - x1, x3 - x2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        num = d1 * d1 * (f2 - f3) - d3 * d3 * (f2 - f1)
+        den = d1 * (f2 - f3) + d3 * (f2 - f1)
+        x = x2 - 0.5 * num / den
+    x = np.where(np.isfinite(x) & (x > a) & (x < b), x, x2)
+    h = np.clip(0.01 * np.abs(x - x2), *step_range)
+    out_x, out_f = x2.astype(float).copy(), f2.astype(float).copy()
+    ok = np.zeros(c, dtype=bool)
+    active = rows[np.isfinite(f1) & np.isfinite(f2) & np.isfinite(f3)]
+    for _ in range(ROUNDS):
+        if not len(active):
+            break
+        xa, ha = x[active], h[active]
+        v = _values(f, np.stack([xa - ha, xa, xa + ha], axis=1), active)
+        fm, f0, fp = v[:, 0], v[:, 1], v[:, 2]
+        bad = ~np.all(np.isfinite(v), axis=1)
+        d1f = (fp - fm) / (2 * ha)
+        d2f = (fp - 2 * f0 + fm) / (ha * ha)
+        up = d1f > 0                                                 # the maximum is above x
+        lo = np.where(up, xa, a[active])
+        hi = np.where(up, b[active], xa)
+        a[active], b[active] = lo, hi
+        with np.errstate(invalid="ignore", divide="ignore"):
+            step = -d1f / d2f
+        inside = (d2f < 0) & np.isfinite(step) & (xa + step > lo) & (xa + step < hi)
+        nxt = np.where(inside, xa + step, 0.5 * (lo + hi))
+        moved = np.abs(nxt - xa)
+        # converged: a Newton step whose square (the error after it) is far below xtol,
+        # taken without evaluating, or a bracket closed to xtol
+        done = ~bad & ((inside & (moved <= 0.1 * np.sqrt(xtol))) | (hi - lo <= xtol))
+        out_x[active] = np.where(done, nxt, out_x[active])
+        out_f[active] = np.where(done, f0, out_f[active])
+        ok[active] = done
+        x[active] = nxt
+        h[active] = np.clip(0.01 * moved, *step_range)
+        active = active[~(done | bad)]
+    return Refined(out_x, out_f, ok)
