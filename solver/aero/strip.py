@@ -128,6 +128,32 @@ GROUPED_BYTES = 64 * 2**20
 _STRIP_FIELDS = ("weight", "b", "a", "a_c", "lift_slope", "sweep", "element")
 
 
+def _blocks(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """From modal rows (..., 4, ns, m): the trial block R (..., ns, 2m, 8), whose product
+    with a strip's eight coefficients is its lift (first m) and moment (last m) of each
+    mode, and the weightless test rows T (..., m, 2 ns) that meet them, (w, τ) of each
+    strip side by side."""
+    *lead, _, ns, m = rows.shape
+    trial = np.moveaxis(rows, -3, -1)                                  # (..., ns, m, 4)
+    R = np.zeros((*lead, ns, 2 * m, 8))
+    R[..., :m, :4] = trial
+    R[..., m:, 4:] = trial
+    T = np.stack([rows[..., 0, :, :], rows[..., 1, :, :]], axis=-2)    # (..., ns, 2, m)
+    return R, np.moveaxis(T.reshape(*lead, 2 * ns, m), -1, -2)
+
+
+def _generalized(R: np.ndarray, T: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Σ_s w_s (test ⊗ load) (c, p, m, m) of c modal bases, each strip's loads of each mode
+    R x (c, ns, 2m, p) (lift, then moment) tested with the weighted rows T (c, m, 2 ns):
+    two matrix products (:func:`_blocks`; R on the coefficients, or on their basis
+    functions with the weights folded in, :meth:`ModalStrips.blocks`)."""
+    c, ns, m2, _ = R.shape
+    m, p = m2 // 2, x.shape[-1]
+    loads = (R @ x).reshape(c, 2 * ns, m * p)                          # (c, 2 ns, m p)
+    Q = (T.astype(loads.dtype) @ loads).reshape(c, m, m, p)
+    return np.moveaxis(Q, 3, 1)
+
+
 @dataclass(frozen=True)
 class ModalStrips:
     """Generalised aerodynamic forces of a modal basis by strip theory, fast in k.
@@ -138,8 +164,9 @@ class ModalStrips:
     coefficients (a uniform segment: one group), so when the groups are few the k-independent
     products P_gj = Σ_{s in g} w_s test_j row_jᵀ (G, 8, m, m) are formed once and
     Q(k) = Σ_gj c_j(k)_g P_gj is one small product. Otherwise (tapered or Weissinger strips)
-    each k tests the strip loads L_sb = Σ_j c_j(k)_s (row_j)_sb with the weighted rows, one
-    product (m, 2 ns) x (2 ns, m) per k, in chunks of k: memory O(ns m), never O(ns m²).
+    the strip loads Σ_j c_j(k)_s (row_j)_sb of every k are tested with the weighted rows
+    (:func:`_generalized`: two matrix products), in chunks of k: memory O(ns m), never
+    O(ns m²).
     """
 
     strips: Strips
@@ -165,34 +192,30 @@ class ModalStrips:
                        **{name: getattr(st, name)[first] for name in _STRIP_FIELDS})
         object.__setattr__(self, "_groups", (reps, P.reshape(8 * n, m * m)))
 
-    @property
-    def _test(self) -> np.ndarray:
-        """(m, 2 ns): the weighted w and τ rows, side by side."""
-        w = self.strips.weight[:, None]
-        return np.concatenate([w * self.rows[0], w * self.rows[1]]).T
+    def blocks(self) -> tuple[np.ndarray, np.ndarray]:
+        """R (ns, 2m, 8) and the weighted T (m, 2 ns) of :func:`_blocks`."""
+        R, T = _blocks(self.rows)
+        return R, T * np.repeat(self.strips.weight, 2)
 
-    def _loads(self, c: np.ndarray) -> np.ndarray:
-        """Strip lift and moment of each mode (..., 2 ns, m) from coefficients (8, ..., ns)."""
-        lift = np.einsum("j...s,jsb->...sb", c[:4], self.rows)
-        moment = np.einsum("j...s,jsb->...sb", c[4:], self.rows)
-        return np.concatenate([lift, moment], axis=-2)
+    def basis_blocks(self) -> tuple[np.ndarray, np.ndarray]:
+        """R with the coefficients' weights folded in, (ns, 2m, 5) complex: its product with
+        a strip's :func:`~solver.aero.strip_theory.coefficient_basis` is its loads; and T."""
+        R, T = self.blocks()
+        st = self.strips
+        W = theory.coefficient_weights(st.b, st.a, st.a_c, st.lift_slope, st.sweep)
+        return R @ np.moveaxis(W, -1, 0), T                          # (ns, 2m, 8) (ns, 8, 5)
 
     def __call__(self, k) -> np.ndarray:
         """Q(k) (nk, m, m) per unit dynamic pressure at wing reduced frequencies ``k`` (nk,)."""
         k = np.atleast_1d(np.asarray(k, dtype=float))
-        ns, m = self.rows.shape[1], self.rows.shape[2]
-        scale = 2.0 * (k / self.strips.b_ref) ** 2
+        m = self.rows.shape[2]
         if self._groups is not None:
+            scale = 2.0 * (k / self.strips.b_ref) ** 2
             reps, P = self._groups
             c = np.moveaxis(reps.coefficients(k), 0, -1).reshape(len(k), -1)   # (nk, G 8)
             return scale[:, None, None] * (c.real @ P + 1j * (c.imag @ P)).reshape(-1, m, m)
-        test = self._test
-        out = np.empty((len(k), m, m), dtype=complex)
-        step = max(1, CHUNK_ENTRIES // (2 * ns * m))
-        for lo in range(0, len(k), step):
-            c = self.strips.coefficients(k[lo:lo + step])                  # (8, nk, ns)
-            out[lo:lo + step] = scale[lo:lo + step, None, None] * (test @ self._loads(c))
-        return out
+        R, T = self.basis_blocks()
+        return _unsteady(self.strips, R[None], T[None], np.zeros(1, dtype=int), k[None])[0]
 
     @classmethod
     def stacked(cls, forces: list[ModalStrips]):
@@ -218,24 +241,10 @@ class ModalStrips:
                 return (2.0 * (k / st.b_ref) ** 2)[..., None, None] * Q.reshape(c, p, m, m)
 
             return grouped
-        rows = np.stack([f.rows for f in forces])                          # (d, 4, ns, m)
-        tests = np.stack([f._test for f in forces])                        # (d, m, 2 ns)
-
-        def evaluate(design: np.ndarray, k: np.ndarray) -> np.ndarray:
-            c, p = k.shape
-            coeff = st.coefficients(k.ravel()).reshape(8, c, p, ns)
-            scale = 2.0 * (k / st.b_ref) ** 2
-            out = np.empty((c, p, m, m), dtype=complex)
-            step = max(1, CHUNK_ENTRIES // (2 * ns * m * p))
-            for lo in range(0, c, step):
-                part = slice(lo, lo + step)
-                r = rows[design[part]]
-                loads = np.concatenate([np.einsum("jcps,cjsb->cpsb", coeff[:4, part], r),
-                                        np.einsum("jcps,cjsb->cpsb", coeff[4:, part], r)], axis=2)
-                out[part] = scale[part, :, None, None] * (tests[design[part]][:, None] @ loads)
-            return out
-
-        return evaluate
+        blocks = [f.basis_blocks() for f in forces]
+        R = np.stack([b[0] for b in blocks])                               # (d, ns, 2m, 5)
+        T = np.stack([b[1] for b in blocks])                               # (d, m, 2 ns)
+        return lambda design, k: _unsteady(st, R, T, design, k)
 
     def steady(self) -> np.ndarray:
         """Q(0) (m, m) per unit dynamic pressure."""
@@ -243,7 +252,33 @@ class ModalStrips:
         if self._groups is not None:
             reps, P = self._groups
             return 2.0 * (reps.steady_coefficients().T.reshape(-1) @ P).reshape(m, m)
-        return 2.0 * self._test @ self._loads(self.strips.steady_coefficients())
+        R, T = self.blocks()
+        coeff = self.strips.steady_coefficients().T[None, :, :, None]      # (1, ns, 8, 1)
+        return 2.0 * _generalized(R[None], T[None], coeff)[0, 0]
+
+
+def _unsteady(st: Strips, R: np.ndarray, T: np.ndarray, design: np.ndarray,
+              k: np.ndarray) -> np.ndarray:
+    """Q (c, p, m, m) of the modal bases ``design`` (c,) of the basis blocks R, T (d, ...)
+    (:meth:`ModalStrips.basis_blocks`) at their wing reduced frequencies ``k`` (c, p), in
+    chunks of CHUNK_ENTRIES modal loads."""
+    c, p = k.shape
+    ns, m = R.shape[1], R.shape[2] // 2
+    if not np.all(k > 0) or not np.all(np.isfinite(k)):
+        raise ValueError("strip coefficients: reduced frequencies must be finite and > 0")
+    ratio = (st.b / st.b_ref / np.cos(st.sweep))[:, None]                # k_loc / k (ns, 1)
+    out = np.empty((c, p, m, m), dtype=complex)
+    rows_step = max(1, CHUNK_ENTRIES // (2 * ns * m * p))
+    cols_step = p if rows_step > 1 else max(1, CHUNK_ENTRIES // (2 * ns * m))
+    for lo in range(0, c, rows_step):
+        r = slice(lo, lo + rows_step)
+        for lo_k in range(0, p, cols_step):
+            q = slice(lo_k, lo_k + cols_step)
+            kk = k[r, q]
+            basis = theory.coefficient_basis(kk[:, None, :] * ratio, axis=2)   # (c, ns, 5, p)
+            Q = _generalized(R[design[r]], T[design[r]], basis)
+            out[r, q] = (2.0 * (kk / st.b_ref) ** 2)[..., None, None] * Q
+    return out
 
 
 @dataclass(frozen=True)

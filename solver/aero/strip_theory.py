@@ -99,28 +99,52 @@ def strip_coefficients(k_loc, b, a, a_c, lift_slope, sweep) -> np.ndarray:
     return checked_strip_coefficients(k, b, a, a_c, cla, sweep)
 
 
-def checked_strip_coefficients(k, b, a, a_c, cla, sweep) -> np.ndarray:
-    """:func:`strip_coefficients` of arguments already checked (finite, k > 0, and
-    :func:`check_strips`) and broadcastable: the flutter solvers' inner loop, on strips
-    checked when they were built."""
-    c = theodorsen(k)
+COEFFICIENT_BASIS = ("1", "1/k", "1/k^2", "C/k", "C/k^2")
+"""The functions of k every coefficient of Eq. (18) is a combination of
+(:func:`coefficient_weights`, :func:`coefficient_basis`), C = C(k) Theodorsen's."""
+
+
+def coefficient_weights(b, a, a_c, cla, sweep) -> np.ndarray:
+    """The weights (8, 5, *broadcast shape), complex, of the eight coefficients of Eq. (18)
+    on the functions :data:`COEFFICIENT_BASIS` of the strip's reduced frequency k, from
+    strip parameters already checked (:func:`check_strips`): the k-independent half of
+    :func:`checked_strip_coefficients`."""
     d = downwash_point(a_c, cla)
     t = np.tan(sweep)
     pi = np.pi
     e = a - a_c                       # aerodynamic centre ahead of the axis [semichords]
-    j = 1.0 / k ** 2 + 1j * (d - a) / k   # circulatory bracket of a twist tau
+    r = 0.125 + a ** 2
     b2, b3, b4, b5 = b ** 2, b ** 3, b ** 4, b ** 5
+    zero = np.zeros_like(b2 * a * cla * t)
+    # (1, 1/k, 1/k², C/k, C/k²) of L_w, L_tau, L_theta, L_tau', M_w, M_tau, M_theta, M_tau'
+    rows = [
+        (pi * b2, zero, zero, -1j * cla * b2, zero),
+        (pi * b3 * a, 1j * pi * b3, zero, 1j * cla * b3 * (d - a), cla * b3),
+        (zero, -1j * pi * b3 * t, zero, zero, -cla * b3 * t),
+        (zero, -1j * pi * a * b4 * t, zero, zero, cla * (d - a) * b4 * t),
+        (pi * a * b3, zero, zero, -1j * cla * e * b3, zero),
+        (pi * b4 * r, -1j * pi * b4 * (d - a), zero, 1j * cla * e * b4 * (d - a), cla * e * b4),
+        (zero, -1j * pi * a * b4 * t, zero, zero, -cla * e * b4 * t),
+        (zero, -1j * pi * b5 * r * t, -pi * b5 * d * t, zero, cla * e * (d - a) * b5 * t),
+    ]
+    return np.array([np.broadcast_arrays(*row) for row in rows], dtype=complex)
 
-    lw = pi * b2 - 1j * cla * b2 * c / k
-    ltau = pi * b3 * (a + 1j / k) + cla * b3 * c * j
-    ltheta = -1j * (b * t / k) * lw
-    ltaup = -1j * pi * a * b4 * t / k + cla * (d - a) * b4 * c * t / k ** 2
-    mw = pi * a * b3 - 1j * cla * e * b3 * c / k
-    mtau = pi * b4 * (0.125 + a ** 2 - 1j * (d - a) / k) + cla * e * b4 * c * j
-    mtheta = -1j * (b * t / k) * mw
-    mtaup = (-pi * b5 * d * t / k ** 2 - 1j * pi * b5 * (0.125 + a ** 2) * t / k
-             + cla * e * (d - a) * b5 * c * t / k ** 2)
-    return np.stack([lw, ltau, ltheta, ltaup, mw, mtau, mtheta, mtaup]).astype(complex)
+
+def coefficient_basis(k, axis: int = 0) -> np.ndarray:
+    """The functions :data:`COEFFICIENT_BASIS` (5 along ``axis``), complex, of reduced
+    frequencies ``k`` > 0 (finite, any shape)."""
+    u = 1.0 / np.asarray(k, dtype=float)
+    c = theodorsen(k)
+    return np.stack(np.broadcast_arrays(1.0 + 0j, u + 0j, u * u + 0j, c * u, c * u * u),
+                    axis=axis)
+
+
+def checked_strip_coefficients(k, b, a, a_c, cla, sweep) -> np.ndarray:
+    """:func:`strip_coefficients` of arguments already checked (finite, k > 0, and
+    :func:`check_strips`) and broadcastable: :func:`coefficient_weights` on
+    :func:`coefficient_basis`."""
+    w = coefficient_weights(b, a, a_c, cla, sweep)
+    return np.einsum("jt...,t...->j...", w, coefficient_basis(k))
 
 
 def steady_strip_coefficients(b, a, a_c, lift_slope, sweep) -> np.ndarray:

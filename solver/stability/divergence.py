@@ -25,7 +25,8 @@ _FIRST_BATCH = 12
 
 @dataclass(frozen=True)
 class Divergence:
-    """Divergence speed [m/s], dynamic pressure ½ρV² [Pa] and mode shape (n,) (max |w|, |b τ| = 1)."""
+    """Divergence speed [m/s], dynamic pressure ½ρV² [Pa] and mode shape (n,) (its largest
+    component +1)."""
 
     speed_m_s: float
     dynamic_pressure_pa: float
@@ -41,13 +42,24 @@ def largest_real_eigenvalue(A, K) -> tuple[float | None, np.ndarray | None]:
     K = K.toarray() if sp.issparse(K) else np.asarray(K)
     L = np.linalg.cholesky(K)
     S = sla.solve_triangular(L, sla.solve_triangular(L, A, lower=True).T, lower=True).T
-    lam, y = np.linalg.eig(S)
+    lam = np.linalg.eigvals(S)
     real = (lam.real > 0) & (np.abs(lam.imag) <= REAL_TOL * np.abs(lam))
     if not real.any():
         return None, None
-    i = np.flatnonzero(real)[np.argmax(lam.real[real])]
-    x = sla.solve_triangular(L.T, y[:, i].real, lower=False)
-    return float(lam.real[i]), x
+    mu = float(lam.real[np.flatnonzero(real)[np.argmax(lam.real[real])]])
+    y = _inverse_iteration(S, mu)
+    return mu, sla.solve_triangular(L.T, y, lower=False)
+
+
+def _inverse_iteration(S: np.ndarray, mu: float) -> np.ndarray:
+    """The eigenvector (n,) of ``S`` for its real eigenvalue ``mu``: two steps of inverse
+    iteration shifted a hair off ``mu`` (half the cost of computing every eigenvector)."""
+    lu = sla.lu_factor(S - mu * (1.0 + 1e-10) * np.eye(len(S)), check_finite=False)
+    y = np.ones(len(S))
+    for _ in range(2):
+        y = sla.lu_solve(lu, y, check_finite=False)
+        y = y / np.abs(y).max()
+    return y
 
 
 def _largest_real_sparse(A, K) -> tuple[float | None, np.ndarray | None]:
@@ -78,4 +90,4 @@ def divergence(A0, K, density: float) -> Divergence | None:
     if mu is None or x is None:
         return None
     q = 1.0 / mu
-    return Divergence(float(np.sqrt(2.0 * q / density)), float(q), x / np.abs(x).max())
+    return Divergence(float(np.sqrt(2.0 * q / density)), float(q), x / x[np.argmax(np.abs(x))])

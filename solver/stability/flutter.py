@@ -479,9 +479,9 @@ def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[
     # each starting from the root of the cubic through the grid points i - 1 .. i + 2
     around = np.clip(i[:, None] + np.arange(-1, 3), 0, k.shape[1] - 1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        start = refine.cubic_root(np.log(k[d[:, None], around]),
-                                  excess[d[:, None], around, j[:, None]], np.log(lo), np.log(hi))
-    start[(i == 0) | (i + 2 >= k.shape[1])] = np.nan
+        x0 = refine.cubic_root(np.log(k[d[:, None], around]),
+                               excess[d[:, None], around, j[:, None]], np.log(lo), np.log(hi))
+    x0[(i == 0) | (i + 2 >= k.shape[1])] = np.nan
     # ... and both sides of every hump that rises above g_s only between grid points
     # (a maximum that rises above g_s: from it to the grid points either side; those the
     # grid's sign changes already bracket are found twice and kept once, those whose grid
@@ -503,8 +503,8 @@ def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[
     g_lo = np.concatenate([g_lo, outer, htop])
     g_hi = np.concatenate([g_hi, htop, outer])
     refs = np.concatenate([refs, hrefs, hrefs], axis=1)
-    start = np.concatenate([start, np.full(2 * len(hd), np.nan)])
-    kc, lc, vc = _roots(p, d, lo, hi, g_lo, g_hi, refs, start)
+    x0 = np.concatenate([x0, np.full(2 * len(hd), np.nan)])
+    kc, lc, vc = _roots(p, d, lo, hi, g_lo, g_hi, refs, x0)
 
     crossings: list[list[Crossing]] = [[] for _ in range(nd)]
     for n in range(len(d)):
@@ -688,9 +688,9 @@ def _roots(p: VgProblem, design: np.ndarray, lo: np.ndarray, hi: np.ndarray,
     """Where the branches of ``refs`` (m, c) reach g = g_s of their ``design`` (c,) inside
     [lo, hi] (c,), where g - g_s is ``g_lo`` and ``g_hi`` (opposite signs; ±inf: known by
     sign only), all at once (:func:`refine.roots` in ln k from ``start`` where finite, each
-    evaluation picking the root that correlates with the reference vector). Returns k (c,), λ (c,), vectors (m, c); k is
-    NaN where the branch was lost (the bracket closed on a jump from one branch to another,
-    or Re λ <= 0)."""
+    evaluation picking the root that correlates with the reference vector). Returns k (c,),
+    λ (c,), vectors (m, c); k is NaN where the branch was lost (the bracket closed on a jump
+    from one branch to another, or Re λ <= 0)."""
     c = len(design)
     if not c:
         return np.zeros(0), np.zeros(0, complex), np.zeros((p.omega.shape[1], 0), complex)

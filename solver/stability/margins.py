@@ -9,8 +9,9 @@ grid maximum and its two neighbours, every round one batched solve of the method
 eigenproblem for all the maxima at once (V-g in log k, each root picked by correlation with
 the branch's vector at the grid maximum; p-k in log V, each point a converged p-k
 iteration). Points below ``SLOW_BRANCH`` of the branch's natural frequency (the divergence
-branch beyond V_d) are not oscillatory and are left out. The functions work on any :class:`~solver.stability.flutter.FlutterSolution` (its
-curves and branch vectors), whatever grid produced it.
+branch beyond V_d) are not oscillatory and are left out. The functions work on any
+:class:`~solver.stability.flutter.FlutterSolution` (its curves and branch vectors), whatever
+grid produced it.
 """
 from __future__ import annotations
 

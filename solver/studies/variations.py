@@ -10,21 +10,29 @@ from solver import rules
 from solver.model import BoxSection, Damage, Laminate, PlateSection, Wing, check_damage_site, element_sections
 
 
-def _rotated(laminate: Laminate, angle: float) -> Laminate:
-    """``laminate`` with every ply angle increased by ``angle`` [rad]."""
-    return tuple(replace(p, angle=p.angle + angle) for p in laminate)
+def _rotated(laminate: Laminate, angle: float, done: dict) -> Laminate:
+    """``laminate`` with every ply angle increased by ``angle`` [rad]; ``done`` holds the
+    laminates and plies already rotated (a wing repeats them from segment to segment)."""
+    if laminate not in done:
+        for p in laminate:
+            if p not in done:
+                done[p] = replace(p, angle=p.angle + angle)
+        done[laminate] = tuple(done[p] for p in laminate)
+    return done[laminate]
 
 
 def rotate_plies(wing: Wing, angle_rad: float) -> Wing:
     """``wing`` with every ply of every cover (box top and bottom, plate laminates) rotated by
     ``angle_rad``; beam sections are untouched. Rotating by 0 returns equal plies."""
     segments = []
+    done: dict = {}
     for seg in wing.segments:
         sec = seg.section
         if isinstance(sec, BoxSection):
-            sec = replace(sec, top=_rotated(sec.top, angle_rad), bottom=_rotated(sec.bottom, angle_rad))
+            sec = replace(sec, top=_rotated(sec.top, angle_rad, done),
+                          bottom=_rotated(sec.bottom, angle_rad, done))
         elif isinstance(sec, PlateSection):
-            sec = replace(sec, laminate=_rotated(sec.laminate, angle_rad))
+            sec = replace(sec, laminate=_rotated(sec.laminate, angle_rad, done))
         segments.append(replace(seg, section=sec))
     return replace(wing, segments=tuple(segments))
 
