@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -51,13 +52,18 @@ class Strips:
         """k_loc = k (b / b_ref) / cos Λ for wing reduced frequencies ``k`` (nk,) -> (nk, ns)."""
         return np.asarray(k, dtype=float)[:, None] * (self.b / self.b_ref / np.cos(self.sweep))
 
+    @cached_property
+    def weights(self) -> np.ndarray:
+        """The coefficients' weights (8, 5, ns) on their basis functions of k
+        (:func:`~solver.aero.strip_theory.coefficient_weights`)."""
+        return theory.coefficient_weights(self.b, self.a, self.a_c, self.lift_slope, self.sweep)
+
     def coefficients(self, k) -> np.ndarray:
         """Unsteady coefficients (8, nk, ns) at wing reduced frequencies ``k`` (nk,)."""
         k_loc = self.local_reduced_frequency(k)
         if not np.all(k_loc > 0) or not np.all(np.isfinite(k_loc)):
             raise ValueError("strip coefficients: reduced frequencies must be finite and > 0")
-        return theory.checked_strip_coefficients(k_loc, self.b, self.a, self.a_c,
-                                                 self.lift_slope, self.sweep)
+        return np.einsum("jts,tks->jks", self.weights, theory.coefficient_basis(k_loc))
 
     def steady_coefficients(self) -> np.ndarray:
         """The k -> 0 coefficients (8, ns) per unit ρV²."""
@@ -201,9 +207,7 @@ class ModalStrips:
         """R with the coefficients' weights folded in, (ns, 2m, 5) complex: its product with
         a strip's :func:`~solver.aero.strip_theory.coefficient_basis` is its loads; and T."""
         R, T = self.blocks()
-        st = self.strips
-        W = theory.coefficient_weights(st.b, st.a, st.a_c, st.lift_slope, st.sweep)
-        return R @ np.moveaxis(W, -1, 0), T                          # (ns, 2m, 8) (ns, 8, 5)
+        return R @ np.moveaxis(self.strips.weights, -1, 0), T        # (ns, 2m, 8) (ns, 8, 5)
 
     def __call__(self, k) -> np.ndarray:
         """Q(k) (nk, m, m) per unit dynamic pressure at wing reduced frequencies ``k`` (nk,)."""

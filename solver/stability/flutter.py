@@ -234,8 +234,7 @@ def _steps(corr: np.ndarray) -> np.ndarray:
 def _correlations(vec: np.ndarray) -> np.ndarray:
     """|u_aᴴ u_b|² (..., p-1, m, m) of the unit eigenvectors of successive sets (..., p, m, m)."""
     unit = vec / np.linalg.norm(vec, axis=-2, keepdims=True)
-    return np.abs(np.einsum("...kim,...kin->...kmn", unit[..., :-1, :, :].conj(),
-                            unit[..., 1:, :, :])) ** 2
+    return np.abs(np.swapaxes(unit[..., :-1, :, :], -1, -2).conj() @ unit[..., 1:, :, :]) ** 2
 
 
 def _follow(p: VgProblem, k: np.ndarray, lam: np.ndarray, vec: np.ndarray

@@ -51,30 +51,30 @@ def _values(f: Fn, x: np.ndarray, n: np.ndarray) -> np.ndarray:
 
 def cubic_root(x: np.ndarray, f: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The root in (a, b) (c,) of the cubic through the samples ``x``, ``f`` (c, 4) (NaN
-    where a sample is not finite or the root leaves the bracket): Newton's method on the
+    where a sample is not finite, two coincide or the root leaves the bracket): Newton's method on the
     cubic from the secant point of (a, b), a starting point for :func:`roots` far closer than
     the secant's when the samples come from a grid around the bracket."""
-    with np.errstate(invalid="ignore", divide="ignore"):
-        fa, fb = _lagrange(x, f, a), _lagrange(x, f, b)
-        r = a + fa / (fa - fb) * (b - a)
+    good = (np.all(np.isfinite(f), axis=1) & np.all(np.isfinite(x), axis=1)
+            & np.all(np.diff(x, axis=1) != 0, axis=1))
+    if not good.any():
+        return np.full(len(a), np.nan)
+    mid = 0.5 * (a + b)[:, None]
+    t = np.where(good[:, None], x - mid, np.arange(4.0))         # centred, for conditioning
+    V = t[:, :, None] ** np.arange(4)                               # (c, 4, 4) Vandermonde
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        coef = np.linalg.solve(V, np.where(good[:, None], f, 0.0)[:, :, None])[:, :, 0]
+        lo, hi = a - mid[:, 0], b - mid[:, 0]
+
+        def value(u):
+            return coef[:, 0] + u * (coef[:, 1] + u * (coef[:, 2] + u * coef[:, 3]))
+
+        fa, fb = value(lo), value(hi)
+        r = lo + fa / (fa - fb) * (hi - lo)
         for _ in range(4):
-            h = 1e-6 * (b - a)
-            v = _lagrange(x, f, r)
-            r = r - v * h / (_lagrange(x, f, r + h) - v)
-    good = np.all(np.isfinite(f), axis=1) & np.isfinite(r) & (r > a) & (r < b)
-    return np.where(good, r, np.nan)
-
-
-def _lagrange(x: np.ndarray, f: np.ndarray, at: np.ndarray) -> np.ndarray:
-    """The polynomial through the samples ``x``, ``f`` (c, n) at ``at`` (c,)."""
-    out = np.zeros(len(at))
-    for i in range(x.shape[1]):
-        term = f[:, i].copy()
-        for j in range(x.shape[1]):
-            if j != i:
-                term *= (at - x[:, j]) / (x[:, i] - x[:, j])
-        out += term
-    return out
+            slope = coef[:, 1] + r * (2 * coef[:, 2] + 3 * r * coef[:, 3])
+            r = r - value(r) / slope
+    ok = good & np.isfinite(r) & (r > lo) & (r < hi)
+    return np.where(ok, r + mid[:, 0], np.nan)
 
 
 def roots(f: Fn, a: np.ndarray, b: np.ndarray, fa: np.ndarray, fb: np.ndarray,
