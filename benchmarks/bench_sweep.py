@@ -11,7 +11,9 @@ points). Reports, BLAS single-threaded as under ``wingviz``, the fastest of ``R`
   the two in any speed or frequency (they must agree to 1e-9);
 - the process start-up (a fresh interpreter importing the solver and loading the wing), which
   a worker pays once and the compute time excludes;
-- the wall time of ``run_study`` on each worker count (``--workers``; 0 skips);
+- the wall time of ``run_study`` on each worker count (``--workers``; 0 skips), and with
+  more than one the start-up of its pool (started as the study starts it, each worker
+  answering a task that does nothing), measured after it: the study's compute is the rest;
 - with ``--baseline DIR`` (a checkout of the code before, e.g. ``git worktree add`` of main),
   the same study point by point under that code, in a subprocess of this run, and the
   largest relative difference of its V_f and V_d from ours over every point.
@@ -125,10 +127,30 @@ def main() -> None:
             print(f"  max relative difference of {key} from the baseline over the points: "
                   f"{_difference(ours, base['points'], (key,)):.2e}")
     for n in (int(w) for w in args.workers.split(",") if int(w) > 0):
-        t0 = time.perf_counter()
-        run_study(wing, PlyRotation(), values, executor=local(n))
-        dt = time.perf_counter() - t0
-        print(f"run_study on {n} worker(s): {dt:6.2f} s wall  {1e3 * dt / args.points:5.1f} ms/point")
+        walls, ups = [], []
+        for _ in range(args.repeat):
+            t0 = time.perf_counter()
+            run_study(wing, PlyRotation(), values, executor=local(n))
+            walls.append(time.perf_counter() - t0)
+            ups.append(_pool_start_up(n) if n > 1 else 0.0)
+        dt, up = min(walls), min(ups)
+        print(f"run_study on {n} worker(s): {dt:6.2f} s wall  {1e3 * dt / args.points:5.1f} ms/point"
+              + (f"; the pool's start-up {up:.2f} s, so {dt - up:.2f} s of compute" if n > 1 else ""))
+
+
+def _pool_start_up(n: int) -> float:
+    """Wall seconds for ``n`` local workers to start (as LocalProcesses starts them) and each
+    to answer a task that does nothing: what a study on them pays before its first point."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from solver.studies import executor as ex
+
+    me = os.getpid()
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=n, mp_context=ex._context(), initializer=ex._worker_start,
+                             initargs=(me, ex._start_time(me))) as pool:
+        list(pool.map(abs, range(n)))
+    return time.perf_counter() - t0
 
 
 if __name__ == "__main__":

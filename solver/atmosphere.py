@@ -2,6 +2,8 @@
 at a geometric altitude [m] (ambiance converts it to geopotential), and the Mach number."""
 from __future__ import annotations
 
+from functools import lru_cache
+
 from ambiance import Atmosphere
 
 from solver.rules import ModelError
@@ -18,13 +20,15 @@ def _at(altitude: float) -> Atmosphere:
     return Atmosphere(altitude)
 
 
+@lru_cache(maxsize=256)
 def density(altitude: float = 0.0) -> float:
-    """Air density [kg/m³] at ``altitude`` [m]."""
+    """Air density [kg/m³] at ``altitude`` [m] (kept: a study asks for the same ones often)."""
     return float(_at(altitude).density[0])
 
 
+@lru_cache(maxsize=256)
 def speed_of_sound(altitude: float = 0.0) -> float:
-    """Speed of sound [m/s] at ``altitude`` [m]."""
+    """Speed of sound [m/s] at ``altitude`` [m] (kept, as :func:`density`)."""
     return float(_at(altitude).speed_of_sound[0])
 
 

@@ -103,13 +103,19 @@ def roots(f: Fn, a: np.ndarray, b: np.ndarray, fa: np.ndarray, fb: np.ndarray,
             break
         xa = x[active]
         v = _values(f, np.stack([xa, xa + ROOT_STEP], axis=1), active)
-        f0, slope = v[:, 0], (v[:, 1] - v[:, 0]) / ROOT_STEP
+        f0, f1 = v[:, 0], v[:, 1]
+        slope = (f1 - f0) / ROOT_STEP
         fx[active] = f0
         bad = ~np.isfinite(f0)
         same = np.sign(f0) == np.sign(fa[active])                   # the root is above x
         lo = np.where(same, xa, a[active])
         hi = np.where(same, b[active], xa)
         fa[active] = np.where(same, f0, fa[active])
+        # a difference across the sign change that is no small root (a jump, or a root
+        # too steep to take on trust): the bracket closes on the difference's interval
+        across = (same & (np.sign(f1) != np.sign(f0)) & np.isfinite(f1)
+                  & (np.maximum(np.abs(f0), np.abs(f1)) > ROOT_JUMP))
+        hi = np.where(across, np.minimum(hi, xa + ROOT_STEP), hi)
         a[active], b[active] = lo, hi
         with np.errstate(invalid="ignore", divide="ignore"):
             step = -f0 / slope
@@ -122,8 +128,8 @@ def roots(f: Fn, a: np.ndarray, b: np.ndarray, fa: np.ndarray, fb: np.ndarray,
         nxt = np.clip(xa + step, lo, hi)
         inside = np.isfinite(step) & (xa + step > lo) & (xa + step < hi)
         small = np.abs(f0) <= F_NOISE                           # f at its round-off
-        last = small | inside & ((np.abs(step) <= 0.1 * np.sqrt(xtol))
-                                 | (np.isfinite(after) & (after <= xtol)))
+        last = small | inside & ~across & ((np.abs(step) <= 0.1 * np.sqrt(xtol))
+                                           | (np.isfinite(after) & (after <= xtol)))
         closed = ~last & (hi - lo <= xtol)
         ok[active] = ~bad & (last | closed & (np.abs(f0) <= ROOT_JUMP))
         x[active] = np.where(small | bad | closed, xa,
