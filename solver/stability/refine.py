@@ -147,10 +147,13 @@ def maxima(f: Fn, x1: np.ndarray, x2: np.ndarray, x3: np.ndarray, xtol: float,
     ``xtol`` in x: from the vertex of the parabola through the bracket (its ``values`` if
     known, else evaluated), Newton's method on f' with central differences (x and x ± h,
     h a hundredth of the last step within ``step_range`` (min, max): their error, h², stays
-    below that of x), the bracket narrowed by the sign of
-    f'; it stops at a step below 0.1 √xtol (taking it). ``f`` is the value at the last point
-    evaluated. ``ok`` False where f turned non-finite or the rounds ran out; x2 and f(x2)
-    there."""
+    below that of x). The bracket keeps its best point: a point evaluated lower becomes the
+    end on its side, a higher one the best with the old best an end, and a step that would
+    leave the bracket (or a convex f there) is replaced by sampling the larger side at its
+    quarters. It stops at a Newton step below 0.1 √xtol from the best point (taking it) or a
+    bracket closed to xtol, or to the smallest difference step where f has a kink (the best
+    point). ``f`` is the value at the best point evaluated. ``ok``
+    False where f turned non-finite or the rounds ran out; x2 and f(x2) there."""
     c = len(x2)
     rows = np.arange(c)
     if values is None:
@@ -159,6 +162,7 @@ def maxima(f: Fn, x1: np.ndarray, x2: np.ndarray, x3: np.ndarray, xtol: float,
     else:
         f1, f2, f3 = values
     a, b = x1.astype(float).copy(), x3.astype(float).copy()
+    best, f_best = x2.astype(float).copy(), f2.astype(float).copy()
     d1, d3 = x2 - x1, x3 - x2
     with np.errstate(invalid="ignore", divide="ignore"):
         num = d1 * d1 * (f2 - f3) - d3 * d3 * (f2 - f1)
@@ -173,27 +177,38 @@ def maxima(f: Fn, x1: np.ndarray, x2: np.ndarray, x3: np.ndarray, xtol: float,
         if not len(active):
             break
         xa, ha = x[active], h[active]
-        v = _values(f, np.stack([xa - ha, xa, xa + ha], axis=1), active)
-        fm, f0, fp = v[:, 0], v[:, 1], v[:, 2]
+        pts = np.stack([xa - ha, xa, xa + ha], axis=1)
+        v = _values(f, pts, active)
         bad = ~np.all(np.isfinite(v), axis=1)
+        fm, f0, fp = v[:, 0], v[:, 1], v[:, 2]
         d1f = (fp - fm) / (2 * ha)
         d2f = (fp - 2 * f0 + fm) / (ha * ha)
-        up = d1f > 0                                                 # the maximum is above x
-        lo = np.where(up, xa, a[active])
-        hi = np.where(up, b[active], xa)
-        a[active], b[active] = lo, hi
+        # the bracket: the highest of the three points against the best so far
+        top = np.argmax(np.where(np.isfinite(v), v, -np.inf), axis=1)
+        xt, ft = pts[np.arange(len(active)), top], v[np.arange(len(active)), top]
+        lo, hi, xb, fb = a[active], b[active], best[active], f_best[active]
+        better = ft > fb
+        end = np.where(better, xb, xt)                   # the point that becomes an end
+        lo = np.where(end < np.where(better, xt, xb), np.maximum(lo, end), lo)
+        hi = np.where(end > np.where(better, xt, xb), np.minimum(hi, end), hi)
+        xb, fb = np.where(better, xt, xb), np.where(better, ft, fb)
         with np.errstate(invalid="ignore", divide="ignore"):
             step = -d1f / d2f
-        inside = (d2f < 0) & np.isfinite(step) & (xa + step > lo) & (xa + step < hi)
-        nxt = np.where(inside, xa + step, 0.5 * (lo + hi))
-        moved = np.abs(nxt - xa)
-        # converged: a Newton step whose square (the error after it) is far below xtol,
-        # taken without evaluating, or a bracket closed to xtol
-        done = ~bad & ((inside & (moved <= 0.1 * np.sqrt(xtol))) | (hi - lo <= xtol))
-        out_x[active] = np.where(done, nxt, out_x[active])
-        out_f[active] = np.where(done, f0, out_f[active])
+        newton = (d2f < 0) & np.isfinite(step) & (xa + step > lo) & (xa + step < hi)
+        wide = (hi - xb) > (xb - lo)
+        side = np.where(wide, hi - xb, xb - lo)           # no Newton step: the larger side,
+        nxt = np.where(newton, xa + step, np.where(wide, xb, lo) + 0.5 * side)  # sampled at
+        moved = np.abs(nxt - xa)                          # its quarters in the next round
+        # converged: a Newton step from the best point whose square (the error after it)
+        # is far below xtol, taken without evaluating, or a bracket closed to xtol (or, at
+        # a kink, where the branch picked jumps, to the smallest difference step)
+        settled = newton & (moved <= 0.1 * np.sqrt(xtol)) & (fb <= f0)
+        done = ~bad & (settled | (hi - lo <= max(xtol, step_range[0])))
+        out_x[active] = np.where(settled, nxt, np.where(done, xb, out_x[active]))
+        out_f[active] = np.where(done, fb, out_f[active])
         ok[active] = done
+        a[active], b[active], best[active], f_best[active] = lo, hi, xb, fb
         x[active] = nxt
-        h[active] = np.clip(0.01 * moved, *step_range)
+        h[active] = np.where(newton, np.clip(0.01 * moved, *step_range), 0.25 * side)
         active = active[~(done | bad)]
     return Refined(out_x, out_f, ok)
