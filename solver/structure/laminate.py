@@ -57,16 +57,33 @@ def ply_arrays(plies) -> dict[str, np.ndarray]:
     Returns ``Qbar`` (P, 3, 3) [Pa], ``thickness`` (P,) [m], ``density`` (P,) [kg/m^3] and
     ``Gxz`` (P,) [Pa], the transverse shear modulus in the x-z plane, G13 cos² + G23 sin².
     """
-    plies = tuple(plies)
-    Q = np.array([reduced_stiffness(p.material) for p in plies]).reshape(-1, 3, 3)
-    angle = _values([p.angle for p in plies])
+    return {k: v[0] for k, v in ply_arrays_many([tuple(plies)]).items()}
+
+
+def ply_arrays_many(stacks) -> dict[str, np.ndarray]:
+    """:func:`ply_arrays` of ``stacks`` (k sequences of P plies each), stacked: ``Qbar``
+    (k, P, 3, 3) [Pa]; ``thickness``, ``density``, ``Gxz`` (k, P). One rotation for all the
+    plies; each material's Q is formed once."""
+    plies = [p for stack in stacks for p in stack]
+    shape = (len(stacks), len(plies) // max(len(stacks), 1))
+    index: dict[int, int] = {}           # by identity: every material is alive in ``plies``
+    materials = []
+    for p in plies:
+        if index.setdefault(id(p.material), len(materials)) == len(materials):
+            materials.append(p.material)
+    which = np.array([index[id(p.material)] for p in plies], dtype=int).reshape(shape)
+    Q = np.array([reduced_stiffness(m) for m in materials]).reshape(-1, 3, 3)[which]
+    angle = _values([p.angle for p in plies]).reshape(shape)
     c2, s2 = np.cos(angle) ** 2, np.sin(angle) ** 2
+
+    def per_ply(name: str) -> np.ndarray:
+        return np.array([getattr(m, name) for m in materials], dtype=float).reshape(-1)[which]
+
     return {
         "Qbar": transformed_stiffness(Q, angle),
-        "thickness": _values([p.thickness for p in plies]),
-        "density": np.array([p.material.density for p in plies], dtype=float),
-        "Gxz": (np.array([p.material.G13 for p in plies]) * c2
-                + np.array([p.material.G23 for p in plies]) * s2),
+        "thickness": _values([p.thickness for p in plies]).reshape(shape),
+        "density": per_ply("density"),
+        "Gxz": per_ply("G13") * c2 + per_ply("G23") * s2,
     }
 
 

@@ -1,7 +1,8 @@
 """Section stiffness and inertia of beam, plate and box sections (paper Eqs. 9-14).
 
-Everything is vectorised over ``n`` spanwise stations of one segment, ``G`` chordwise
-Gauss points and ``P`` plies. Coordinates inside: y from the reference axis (positive
+Everything is vectorised over ``n`` rows (spanwise stations of one segment, or of the same
+segment of several designs whose plies differ only in their angles and materials: see
+:func:`stacked_sections_properties`), ``G`` chordwise Gauss points and ``P`` plies. Coordinates inside: y from the reference axis (positive
 aft), z from the section's geometric (area) centroid (positive up).
 
 Generalised strains, in this order everywhere (the 5x5 ``stiffness``):
@@ -17,14 +18,15 @@ from __future__ import annotations
 
 from collections.abc import Generator
 from dataclasses import dataclass
-from functools import cache, lru_cache
+from dataclasses import fields as dc_fields
+from functools import cache
 
 import numpy as np
 
 from solver.model import BeamSection, BoxSection, PlateSection, Segment, laminates
 from solver.structure import thin_walled
 from solver.structure.box_geometry import cubic_coefficients, eval_cubic, station_arrays
-from solver.structure.laminate import ply_arrays, ply_faces, thickness_moments
+from solver.structure.laminate import ply_arrays_many, ply_faces, thickness_moments
 from solver.structure.layout import chord_at, reference_offset
 from solver.structure.linalg import solve_or_pinv
 
@@ -175,16 +177,6 @@ def closed_section_warping_factor(GJ: np.ndarray, warping_rigidity: np.ndarray,
     return out
 
 
-@lru_cache(maxsize=256)
-def _plies(plies: tuple) -> dict[str, np.ndarray]:
-    """:func:`~solver.structure.laminate.ply_arrays` of a laminate, kept (read-only): a
-    laminate does not change while a wing is solved, and a study meets the same ones often."""
-    arr = ply_arrays(plies)
-    for a in arr.values():
-        a.setflags(write=False)
-    return arr
-
-
 @cache
 def _legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
     return np.polynomial.legendre.leggauss(n)
@@ -195,6 +187,40 @@ def _gauss(lo: np.ndarray, hi: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarr
     xg, wg = _legendre(n)
     half = 0.5 * (hi - lo)[:, None]
     return 0.5 * (hi + lo)[:, None] + half * xg, half * wg
+
+
+@dataclass(frozen=True)
+class _Plies:
+    """One laminate at n rows: ``Qbar`` (n, P, 3, 3) [Pa] (a web's by
+    :func:`~solver.structure.thin_walled.web_stiffness`) and ``Gxz`` (n, P) [Pa];
+    ``density`` [kg/m³] and ``thickness`` [m] (P,), the same in every row."""
+
+    Qbar: np.ndarray
+    Gxz: np.ndarray
+    density: np.ndarray
+    thickness: np.ndarray
+
+    @classmethod
+    def of(cls, stacks, counts: list[int], *, web: bool = False) -> _Plies:
+        """Laminates ``stacks`` (k, of the same ply thicknesses and densities), each repeated
+        over ``counts`` (k,) rows."""
+        arr = ply_arrays_many(stacks)
+        Qbar = thin_walled.web_stiffness(arr["Qbar"]) if web else arr["Qbar"]
+        return cls(np.repeat(Qbar, counts, axis=0), np.repeat(arr["Gxz"], counts, axis=0),
+                   arr["density"][0], arr["thickness"][0])
+
+    def abd(self, factors: np.ndarray, *, downward: bool = True) -> np.ndarray:
+        """ABD (n, 6, 6) about the mid-surface, plies scaled by ``factors`` (n, P) (see
+        :func:`~solver.structure.thin_walled.stack_abd`)."""
+        return thin_walled.stack_abd(self.Qbar, self.thickness, factors, downward=downward)
+
+
+def _section_plies(sections, counts: list[int]) -> tuple[_Plies | None, ...]:
+    """The :class:`_Plies` of each laminate (:data:`~solver.model.SKINS` order; None where
+    there is none) of ``sections`` (k, of one shape), each over ``counts`` (k,) rows."""
+    stacks = list(zip(*(laminates(sec) for sec in sections)))
+    return tuple(_Plies.of(lams, counts, web=j >= 2) if lams[0] else None
+                 for j, lams in enumerate(stacks))
 
 
 @dataclass(frozen=True)
@@ -212,21 +238,20 @@ class _Sums:
         return _Sums(*(a + b for a, b in zip(self.__dict__.values(), other.__dict__.values())))
 
 
-def _stack_sums(y, wy, z_lo, z_hi, plies, factors, stiffness: bool = True) -> _Sums:
+def _stack_sums(y, wy, z_lo, z_hi, plies: _Plies, factors, stiffness: bool = True) -> _Sums:
     """Integrate a ply stack over the chord: y, wy (n, G); z_lo, z_hi (n, G, P); factors (n, P).
     ``stiffness=False``: the inertia and the transverse shear only (DL zero)."""
     m0, m1, m2 = thickness_moments(z_lo, z_hi)
-    rho = np.array([p.material.density for p in plies], dtype=float)
+    rho = plies.density
     mass = np.einsum("ng,ngp,p->n", wy, m0, rho)
     Sy = np.einsum("ng,ng,ngp,p->n", wy, y, m0, rho)
     Iyy = np.einsum("ng,ng,ngp,p->n", wy, y**2, m0, rho)
     Izz = np.einsum("ng,ngp,p->n", wy, m2, rho)
     n = y.shape[0]
-    arr = _plies(tuple(plies))
-    GA = SHEAR_CORRECTION * np.einsum("ng,ngp,np,p->n", wy, m0, factors, arr["Gxz"])
+    GA = SHEAR_CORRECTION * np.einsum("ng,ngp,np,np->n", wy, m0, factors, plies.Gxz)
     if not stiffness:
         return _Sums(np.zeros((n, 7, 7)), GA, mass, Sy, Iyy, Izz)
-    Qb = arr["Qbar"][None] * factors[:, :, None, None]               # (n, P, 3, 3)
+    Qb = plies.Qbar * factors[:, :, None, None]                       # (n, P, 3, 3)
     A = np.einsum("ng,ngp,npij->nij", wy, m0, Qb)
     B = np.einsum("ng,ngp,npij->nij", wy, m1, Qb)
     D = np.einsum("ng,ngp,npij->nij", wy, m2, Qb)
@@ -297,17 +322,17 @@ def _finish(segment: Segment, s, sums: _Sums, z_c, y_ref, width, span, warping, 
         shear_centre=origin if thin is None else origin + thin.shear_centre)
 
 
-def _plate(segment: Segment, sec: PlateSection, s, factors, span, warping) -> SectionProperties:
+def _plate(segment: Segment, s, factors, plies, span, warping) -> SectionProperties:
     n = len(s)
     chord = chord_at(segment, s)
     y, wy = _gauss(-chord / 2, chord / 2, 2)
-    t = np.array([p.thickness for p in sec.laminate])
+    t = plies[0].thickness
     z_lo, z_hi = (np.broadcast_to(z, (n, 2, len(t))) for z in ply_faces(t, t.sum() / 2))
-    sums = _stack_sums(y, wy, z_lo, z_hi, sec.laminate, factors[0])
+    sums = _stack_sums(y, wy, z_lo, z_hi, plies[0], factors[0])
     return _finish(segment, s, sums, np.zeros(n), chord / 2, chord, span, warping)
 
 
-def _box(segment: Segment, sec: BoxSection, s, factors, span, warping, theory
+def _box(segment: Segment, sec: BoxSection, s, factors, plies, span, warping, theory
          ) -> Generator[_Kernel, _ThinWalledBox, SectionProperties]:
     """The box's properties, as a generator: under the thin-walled theory it yields its
     :class:`_Kernel` request once and is sent the :class:`_ThinWalledBox` back (so that
@@ -317,8 +342,7 @@ def _box(segment: Segment, sec: BoxSection, s, factors, span, warping, theory
     ys, zt, zb = station_arrays(sec.root, sec.tip, s)                # (n, 4)
     ct, cb = cubic_coefficients(ys, zt), cubic_coefficients(ys, zb)
     y, wy = _gauss(ys[:, 0], ys[:, 3], CHORDWISE_POINTS)            # (n, G), from the LE
-    tt = np.array([p.thickness for p in sec.top])
-    tb = np.array([p.thickness for p in sec.bottom])
+    tt, tb = plies[0].thickness, plies[1].thickness
     mid_t, mid_b = eval_cubic(ct, y), eval_cubic(cb, y)             # (n, G)
     top_lo, top_hi = ply_faces(tt, mid_t[..., None] + tt.sum() / 2)
     bot_lo, bot_hi = ply_faces(tb, mid_b[..., None] - tb.sum() / 2, downward=False)
@@ -340,11 +364,11 @@ def _box(segment: Segment, sec: BoxSection, s, factors, span, warping, theory
     z_c = moment / area
     y_ref = reference_offset(segment, s)
 
-    tw = None if paper else (yield _Kernel(sec, ys, zt, zb, ct, cb, y_ref, z_c, factors))
+    tw = None if paper else (yield _Kernel(sec, ys, zt, zb, ct, cb, y_ref, z_c, factors, plies))
     yr = y - y_ref[:, None]
     zc = z_c[:, None, None]
-    sums = (_stack_sums(yr, wy, top_lo - zc, top_hi - zc, sec.top, factors[0], paper)
-            + _stack_sums(yr, wy, bot_lo - zc, bot_hi - zc, sec.bottom, factors[1], paper))
+    sums = (_stack_sums(yr, wy, top_lo - zc, top_hi - zc, plies[0], factors[0], paper)
+            + _stack_sums(yr, wy, bot_lo - zc, bot_hi - zc, plies[1], factors[1], paper))
     if tw is not None and webs:   # thin-walled: the spars carry the vertical shear, not the covers
         sums = _Sums(sums.DL, np.zeros_like(sums.GA), sums.mass, sums.Sy, sums.Iyy, sums.Izz)
     if strs:   # (the thin-walled theory takes the stringers' stiffness itself: EA 0 here)
@@ -354,8 +378,8 @@ def _box(segment: Segment, sec: BoxSection, s, factors, span, warping, theory
                                   np.array([st.material.density * st.area for _, st in strs]))
     if webs:
         at = [i for i, _ in webs]
-        shear = [thin_walled.laminate_abd(w.laminate, factors[2 + i], web=True)[:, 2, 2]
-                 if tw is None else tw.web_shear[i] for i, w in webs]   # the paper's A66
+        shear = [plies[2 + i].abd(factors[2 + i])[:, 2, 2] if tw is None else tw.web_shear[i]
+                 for i in at]                                       # the paper's A66
         sums = sums + _web_sums(ys[:, at] - y_ref[:, None], zt[:, at] - z_c[:, None],
                                 zb[:, at] - z_c[:, None], np.stack(shear, 1),
                                 np.array([sum(p.material.density * p.thickness for p in w.laminate)
@@ -398,6 +422,7 @@ class _Kernel:
     y_ref: np.ndarray
     z_c: np.ndarray
     factors: tuple
+    plies: tuple
 
     @property
     def webs(self) -> tuple[int, ...]:
@@ -409,11 +434,9 @@ class _Kernel:
 
     def laminates(self) -> np.ndarray:
         """ABD (n, 2 + webs, 6, 6) of the top, the bottom and each web."""
-        sec, f = self.sec, self.factors
-        abd = [thin_walled.laminate_abd(sec.top, f[0]),
-               thin_walled.laminate_abd(sec.bottom, f[1], downward=False)]
-        abd += [thin_walled.laminate_abd(sec.webs[i].laminate, f[2 + i], web=True)  # type: ignore[union-attr]
-                for i in self.webs]
+        p, f = self.plies, self.factors
+        abd = [p[0].abd(f[0]), p[1].abd(f[1], downward=False)]
+        abd += [p[2 + i].abd(f[2 + i]) for i in self.webs]
         return np.stack(abd, 1)
 
     def stringer_EA(self) -> np.ndarray:
@@ -508,32 +531,102 @@ def section_properties(segment: Segment, s, *, factors=None, span: float = 1.0,
 
 def sections_properties(requests, *, span: float = 1.0, warping: bool = False,
                         theory: str = "thin-walled") -> list[SectionProperties]:
-    """:func:`section_properties` of several ``(segment, s, factors)`` at once; under the
-    thin-walled theory boxes of the same web and stringer positions are solved together."""
-    out: list = [None] * len(requests)
-    pending: dict[int, Generator[_Kernel, _ThinWalledBox, SectionProperties]] = {}
-    kernels: dict[int, _Kernel] = {}
-    for k, (segment, s, factors) in enumerate(requests):
-        s = np.atleast_1d(np.asarray(s, dtype=float))
+    """:func:`section_properties` of several ``(segment, s, factors)`` at once (see
+    :func:`stacked_sections_properties`), one result per request."""
+    props = stacked_sections_properties(requests, span=span, warping=warping, theory=theory)
+    ends = np.cumsum([np.size(s) for _, s, _ in requests])
+    return [props[start:end] for start, end in zip(np.r_[0, ends[:-1]], ends)]
+
+
+def stacked_sections_properties(requests, *, span: float = 1.0, warping: bool = False,
+                                theory: str = "thin-walled") -> SectionProperties:
+    """:func:`section_properties` of several ``(segment, s, factors)``, every request's rows
+    joined in request order. Requests whose segments have the same :func:`_shape` (they may
+    differ in their plies' angles and elastic constants: a layup study's designs) are computed as one
+    stack of rows; under the thin-walled theory boxes of the same web and stringer positions
+    are solved together."""
+    groups: dict[tuple, list[int]] = {}
+    for k, (segment, _, _) in enumerate(requests):
+        groups.setdefault(_shape(segment), []).append(k)
+    stations = [np.atleast_1d(np.asarray(s, dtype=float)) for _, s, _ in requests]
+    out: dict[tuple, SectionProperties] = {}
+    pending: dict[tuple, Generator[_Kernel, _ThinWalledBox, SectionProperties]] = {}
+    kernels: dict[tuple, _Kernel] = {}
+    for key, members in groups.items():
+        segment = requests[members[0]][0]
         sec = segment.section
+        s = np.concatenate([stations[k] for k in members])
         if isinstance(sec, BeamSection):
-            out[k] = _beam(segment, sec, s)
+            out[key] = _beam(segment, sec, s)
             continue
-        counts = [len(lam) for lam in laminates(sec)]
-        given = tuple(factors) if factors is not None else ()
-        factors = given + tuple(np.ones((len(s), c)) for c in counts[len(given):])
+        counts = [len(stations[k]) for k in members]
+        factors = _group_factors([requests[k][2] for k in members], counts,
+                                 [len(lam) for lam in laminates(sec)])
+        plies = _section_plies([requests[k][0].section for k in members], counts)
         if isinstance(sec, PlateSection):
-            out[k] = _plate(segment, sec, s, factors, span, warping)
+            out[key] = _plate(segment, s, factors, plies, span, warping)
             continue
-        steps = _box(segment, sec, s, factors, span, warping, theory)
+        steps = _box(segment, sec, s, factors, plies, span, warping, theory)
         try:
-            kernels[k] = next(steps)
-            pending[k] = steps
+            kernels[key] = next(steps)
+            pending[key] = steps
         except StopIteration as done:
-            out[k] = done.value
-    for k, result in zip(kernels, _thin_walled(list(kernels.values()))):
+            out[key] = done.value
+    for key, result in zip(kernels, _thin_walled(list(kernels.values()))):
         try:
-            pending[k].send(result)
+            pending[key].send(result)
         except StopIteration as done:
-            out[k] = done.value
-    return out
+            out[key] = done.value
+    return _in_request_order(groups, out, [len(s) for s in stations])
+
+
+def _shape(segment: Segment) -> tuple:
+    """What a segment's section properties depend on besides its plies' angles and stiffnesses
+    (the stations and the damage factors come per row): the chords, and the beam; or the
+    laminates' ply thicknesses and densities (the mass is the same in every row), and for a box
+    its stations, stringers and non-structural mass."""
+    sec = segment.section
+    chords = (segment.root_chord, segment.tip_chord)
+    if isinstance(sec, BeamSection):
+        return ("beam", chords, sec)
+    thicknesses = tuple(tuple((p.thickness, p.material.density) for p in lam)
+                        for lam in laminates(sec))
+    if isinstance(sec, PlateSection):
+        return ("plate", chords, thicknesses)
+    stringers = tuple(None if st is None else (st.area, st.material.E1, st.material.density)
+                      for st in sec.stringers)
+    return ("box", chords, sec.root, sec.tip, thicknesses, stringers, sec.nonstructural_mass,
+            sec.nonstructural_position, sec.nonstructural_inertia)
+
+
+def _group_factors(given: list, counts: list[int], plies: list[int]) -> tuple[np.ndarray, ...]:
+    """The damage factors (Σ counts, P) of each laminate of a group's requests, from each
+    request's ``factors`` (a tuple of (n, P), possibly short, or None: intact)."""
+    out = []
+    for j, p in enumerate(plies):
+        parts = [f[j] if f is not None and j < len(f) else None for f in given]
+        if all(part is None for part in parts):
+            out.append(np.ones((sum(counts), p)))
+            continue
+        out.append(np.concatenate([np.ones((n, p)) if part is None else np.asarray(part, dtype=float)
+                                   for part, n in zip(parts, counts)]))
+    return tuple(out)
+
+
+def _in_request_order(groups: dict[tuple, list[int]], out: dict[tuple, SectionProperties],
+                      counts: list[int]) -> SectionProperties:
+    """The groups' properties ``out`` with their rows put back in the order of the requests
+    (``counts`` rows each) that ``groups`` gathered."""
+    start = np.r_[0, np.cumsum(counts)[:-1]]
+    where = np.zeros(len(counts), dtype=int)      # each request's first row among the groups'
+    offset = 0
+    for members in groups.values():
+        within = np.r_[0, np.cumsum([counts[k] for k in members])[:-1]]
+        where[members] = offset + within
+        offset += sum(counts[k] for k in members)
+    order = np.repeat(where - start, counts) + np.arange(sum(counts))
+    parts = [out[key] for key in groups]
+    if len(parts) == 1 and np.array_equal(order, np.arange(len(order))):
+        return parts[0]
+    return SectionProperties(**{f.name: np.concatenate([getattr(p, f.name) for p in parts])[order]
+                                for f in dc_fields(SectionProperties)})

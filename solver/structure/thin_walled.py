@@ -23,17 +23,11 @@ cells.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache, lru_cache
+from functools import cache
 
 import numpy as np
 
-from solver.structure.laminate import (
-    ply_arrays,
-    ply_faces,
-    reduced_stiffness,
-    thickness_moments,
-    transformed_stiffness,
-)
+from solver.structure.laminate import ply_arrays, ply_faces, thickness_moments
 from solver.structure.linalg import solve_or_pinv
 
 COVER_POINTS = 4
@@ -300,26 +294,35 @@ def _warping(walls: Walls, mats: WallMatrices, sign, flows, booms) -> tuple[np.n
 def laminate_abd(plies, factors: np.ndarray, *, downward: bool = True,
                  web: bool = False) -> np.ndarray:
     """ABD (n, 6, 6) of ``plies`` about their mid-surface at n stations, each ply's stiffness
-    scaled by ``factors`` (n, P). Plies are listed from the +n face (``downward``: covers'
-    top, webs' forward face) or from the -n face (bottom cover). Cover angles are positive
-    from x towards the leading edge (-s); web angles (``web``) from x towards the top (+s)."""
-    terms = _ply_terms(tuple(plies), downward, web)                          # (P, 6, 6)
-    return np.einsum("np,pij->nij", np.asarray(factors, dtype=float), terms)
-
-
-@lru_cache(maxsize=256)
-def _ply_terms(plies: tuple, downward: bool, web: bool) -> np.ndarray:
-    """Each ply's contribution (P, 6, 6) to the ABD of :func:`laminate_abd` (a laminate's
-    plies do not change while a wing is solved, so this is kept)."""
+    scaled by ``factors`` (n, P) (see :func:`stack_abd`); ``web``: the plies' angles are a
+    web's (see :func:`web_stiffness`)."""
     arr = ply_arrays(plies)
-    Qbar = arr["Qbar"]
-    if web:
-        Q = np.array([reduced_stiffness(p.material) for p in plies])
-        Qbar = transformed_stiffness(Q, -np.array([p.angle for p in plies], dtype=float))
-    t = arr["thickness"]
+    Qbar = web_stiffness(arr["Qbar"]) if web else arr["Qbar"]
+    factors = np.asarray(factors)
+    return stack_abd(np.broadcast_to(Qbar, factors.shape + (3, 3)), arr["thickness"], factors,
+                     downward=downward)
+
+
+def web_stiffness(Qbar: np.ndarray) -> np.ndarray:
+    """Q̄ (..., 3, 3) [Pa] of web plies from the covers' Q̄ (..., 3, 3) at the same angles.
+    Cover angles are positive from x towards the leading edge (-s), web angles from x towards
+    the top (+s): a web ply's Q̄ is the cover formula's at -θ, whose Q̄16 and Q̄26 (odd in θ)
+    change sign, exactly."""
+    return Qbar * _MIRROR
+
+
+_MIRROR = np.array([[1.0, 1.0, -1.0], [1.0, 1.0, -1.0], [-1.0, -1.0, 1.0]])
+
+
+def stack_abd(Qbar: np.ndarray, thickness: np.ndarray, factors: np.ndarray, *,
+              downward: bool = True) -> np.ndarray:
+    """ABD (n, 6, 6) about their mid-surface of n laminates of plies ``Qbar`` (n, P, 3, 3)
+    [Pa] and ``thickness`` (P,) [m], each ply's stiffness scaled by ``factors`` (n, P). Plies
+    are listed from the +n face (``downward``: covers' top, webs' forward face) or from the
+    -n face (bottom cover). Cover angles are positive from x towards the leading edge (-s);
+    a web's Q̄ is :func:`web_stiffness`'s."""
+    t = thickness
     lo, hi = ply_faces(t, t.sum() / 2 if downward else -t.sum() / 2, downward=downward)
-    m0, m1, m2 = thickness_moments(lo, hi)
-    A, B, D = (m[:, None, None] * Qbar for m in (m0, m1, m2))
-    out = np.concatenate([np.concatenate([A, B], -1), np.concatenate([B, D], -1)], -2)
-    out.setflags(write=False)
-    return out
+    A, B, D = (m[:, None, None] * Qbar for m in thickness_moments(lo, hi))     # (n, P, 3, 3)
+    terms = np.concatenate([np.concatenate([A, B], -1), np.concatenate([B, D], -1)], -2)
+    return np.einsum("np,npij->nij", factors, terms)
