@@ -10,8 +10,10 @@ element whose sweep differs by δ from its inboard neighbour sees
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from dataclasses import fields as dc_fields
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -20,9 +22,9 @@ from solver import rules
 from solver.model import Segment, Wing
 from solver.structure import element
 from solver.structure.damage import damage_factors
-from solver.structure.layout import Layout, element_fractions
+from solver.structure.layout import Layout, element_fractions, planform_key
 from solver.structure.layout import layout as make_layout
-from solver.structure.section import SectionProperties, sections_properties
+from solver.structure.section import SectionProperties, stacked_sections_properties
 
 NODE_DOFS = ("w_b", "w_b'", "w_s", "tau")
 """Names of the always-shared nodal DOFs (the slopes w_s', tau' may be split)."""
@@ -31,6 +33,10 @@ CLAMPED = ((0, "w_b"), (0, "w_b'"), (0, "w_s"), (0, "tau"))
 """The clamped root: w_s' (shear strain) and tau' stay free (no extra warping restraint)."""
 
 _JUMP_TOL = 1e-9
+
+ELEMENT_CHUNK = 4096
+"""The most elements (of all designs) :func:`assemble_many` builds at once: its element
+arrays (24×24 per element and Gauss point) stay within some tens of MB."""
 
 
 @dataclass(frozen=True)
@@ -56,13 +62,27 @@ class DofMap:
 
     def scatter(self, Ae: np.ndarray) -> sp.csr_matrix:
         """Σ_e Tᵀ A_e T over the free DOFs, sparse (n, n), from element matrices (e, 12, 12)."""
-        Ag = np.einsum("eki,ekl,elj->eij", self.T, Ae, self.T)
-        n = self.n
-        loc = np.where(self.loc < 0, n, self.loc)          # fixed DOFs into a dropped row
-        rows = np.repeat(loc, 12, axis=1).ravel()
-        cols = np.tile(loc, (1, 12)).ravel()
-        A = sp.coo_matrix((Ag.ravel(), (rows, cols)), shape=(n + 1, n + 1)).tocsr()
-        return A[:n][:, :n]
+        return self.scatter_many(Ae[None])[0]
+
+    def scatter_many(self, Ae: np.ndarray) -> list[sp.csr_matrix]:
+        """:meth:`scatter` of d sets of element matrices (d, e, 12, 12) at once."""
+        d, e = Ae.shape[:2]
+        Ag = Ae.reshape(d * e, 12, 12)
+        kinked = (np.arange(d)[:, None] * e + self._kinked).ravel()
+        if kinked.size:   # elsewhere T = I, and Tᵀ A T = A exactly
+            T = np.tile(self.T[self._kinked], (d, 1, 1))
+            turned = np.einsum("eki,ekl,elj->eij", T, Ag[kinked], T)   # (Ag's layout kept)
+            Ag = Ag.copy()
+            Ag[kinked] = turned
+        keep, slot, indices, indptr = self._pattern
+        nnz = len(indices)
+        where = (slot[None] + nnz * np.arange(d)[:, None]).ravel()
+        values = Ag.reshape(d, -1)[:, keep].ravel()
+        data = np.bincount(where, values.real, minlength=d * nnz)
+        if np.iscomplexobj(values):
+            data = data + 1j * np.bincount(where, values.imag, minlength=d * nnz)
+        return [sp.csr_matrix((row, indices, indptr), shape=(self.n, self.n))
+                for row in data.reshape(d, nnz)]
 
     def scatter_vector(self, fe: np.ndarray) -> np.ndarray:
         """Σ_e Tᵀ f_e over the free DOFs (n,), from element vectors (e, 12)."""
@@ -70,6 +90,26 @@ class DofMap:
         f = np.zeros(self.n + 1)
         np.add.at(f, np.where(self.loc < 0, self.n, self.loc).ravel(), fg.ravel())
         return f[:-1]
+
+    @cached_property
+    def _kinked(self) -> np.ndarray:
+        """The elements whose T is not the identity."""
+        return np.flatnonzero((self.T != np.eye(12)).any((1, 2)))
+
+    @cached_property
+    def _pattern(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The sparsity of :meth:`scatter`: which of the e·144 element entries land on free
+        DOFs (mask), the CSR data slot of each, and the CSR ``indices`` and ``indptr``. At
+        most two elements share a DOF, so summing the entries in any order gives the same
+        bits."""
+        n = self.n
+        loc = np.where(self.loc < 0, n, self.loc)
+        rows = np.repeat(loc, 12, axis=1).ravel()
+        cols = np.tile(loc, (1, 12)).ravel()
+        keep = (rows < n) & (cols < n)
+        flat, slot = np.unique(rows[keep] * n + cols[keep], return_inverse=True)
+        indptr = np.concatenate([[0], np.cumsum(np.bincount(flat // n, minlength=n))])
+        return keep, slot.ravel(), (flat % n).astype(np.int32), indptr.astype(np.int32)
 
 
 @dataclass(frozen=True)
@@ -132,15 +172,22 @@ class Model:
 
 def station_properties(wing: Wing, lay: Layout, stations: np.ndarray) -> SectionProperties:
     """Section properties at fractions ``stations`` (s,) of every element -> arrays (e, s, ...)."""
-    factors = damage_factors(wing)
-    fractions = element_fractions(lay, stations)
+    return _stations([wing], [lay], stations)
+
+
+def _stations(wings: Sequence[Wing], lays: Sequence[Layout], stations: np.ndarray
+              ) -> SectionProperties:
+    """:func:`station_properties` of ``wings`` (of the same span, warping correction and box
+    theory) on their layouts, every wing's elements joined (Σ e, s, ...): one section call."""
     rep = len(stations)
-    requests, counts = [], []
-    for i, seg in enumerate(wing.segments):
-        elems = np.flatnonzero(lay.segment == i)
-        requests.append(_request(seg, fractions[elems].ravel(), rep, factors, elems))
-        counts.append(len(elems))
-    return _reshaped(wing, requests, counts, rep)
+    requests = []
+    for wing, lay in zip(wings, lays):
+        factors = damage_factors(wing) if wing.damage else None
+        fractions = element_fractions(lay, stations)
+        for i, seg in enumerate(wing.segments):
+            elems = np.flatnonzero(lay.segment == i)
+            requests.append(_request(seg, fractions[elems].ravel(), rep, factors, elems))
+    return _reshaped(wings[0], requests, rep)
 
 
 def segment_station_properties(wing: Wing, lay: Layout, stations: np.ndarray, index: int,
@@ -153,24 +200,27 @@ def segment_station_properties(wing: Wing, lay: Layout, stations: np.ndarray, in
     elems = np.flatnonzero(lay.segment == index)
     rep = len(stations)
     request = _request(segment, element_fractions(lay, stations)[elems].ravel(), rep, factors, elems)
-    return _reshaped(wing, [request], [len(elems)], rep)
+    return _reshaped(wing, [request], rep)
 
 
 def _request(segment: Segment, s: np.ndarray, rep: int, factors, elems: np.ndarray) -> tuple:
-    """One segment's (segment, fractions, per-laminate damage factors) for the section code."""
+    """One segment's (segment, fractions, per-laminate damage factors or None: intact) for the
+    section code."""
+    if factors is None:
+        return segment, s, None
     per_skin = tuple(np.repeat([factors[e][k] for e in elems], rep, axis=0).reshape(len(s), -1)
                      for k in range(len(factors[elems[0]])))
     return segment, s, per_skin
 
 
-def _reshaped(wing: Wing, requests: list, counts: list[int], rep: int) -> SectionProperties:
-    """The sections of ``requests`` (one call for all), each segment's (n_e * rep, ...) arrays
-    as (n_e, rep, ...), all segments joined."""
-    props = sections_properties(requests, span=wing.span, warping=wing.analysis.warping_correction,
-                                theory=wing.analysis.box_theory)
-    parts = [{f.name: getattr(p, f.name).reshape((n, rep) + getattr(p, f.name).shape[1:])
-              for f in dc_fields(p)} for p, n in zip(props, counts)]
-    return SectionProperties(**{k: np.concatenate([part[k] for part in parts]) for k in parts[0]})
+def _reshaped(wing: Wing, requests: list, rep: int) -> SectionProperties:
+    """The sections of ``requests`` (one call for all, with ``wing``'s options), their
+    (Σ n_e · rep, ...) rows as (Σ n_e, rep, ...)."""
+    props = stacked_sections_properties(requests, span=wing.span,
+                                        warping=wing.analysis.warping_correction,
+                                        theory=wing.analysis.box_theory)
+    return SectionProperties(**{f.name: getattr(props, f.name).reshape(
+        (-1, rep) + getattr(props, f.name).shape[1:]) for f in dc_fields(props)})
 
 
 def midpoint_sections(wing: Wing) -> SectionProperties:
@@ -178,18 +228,22 @@ def midpoint_sections(wing: Wing) -> SectionProperties:
     return station_properties(wing, make_layout(wing), np.array([0.5]))[:, 0]
 
 
-def _differs(start: SectionProperties, end: SectionProperties, e: int) -> bool:
-    """True when the section at the end of element e-1 differs from the start of element e."""
-    a, b = end.stiffness[e - 1], start.stiffness[e]
-    ga, gb = end.GA[e - 1], start.GA[e]
-    scale = max(np.abs(a).max(), np.abs(b).max(), 1e-300)
-    shear = np.isfinite(ga) != np.isfinite(gb) or (
-        np.isfinite(ga) and abs(ga - gb) > _JUMP_TOL * max(abs(ga), abs(gb), 1e-300))
-    return bool(np.abs(a - b).max() > _JUMP_TOL * scale or shear)
+def _jumps(start: SectionProperties, end: SectionProperties) -> np.ndarray:
+    """(e,) True where the section at the start of element i differs from the end of element
+    i - 1 (stiffness or transverse shear, relatively by ``_JUMP_TOL``); False at element 0."""
+    a, b = end.stiffness[:-1], start.stiffness[1:]
+    scale = np.maximum(np.maximum(np.abs(a).max((1, 2)), np.abs(b).max((1, 2))), 1e-300)
+    ga, gb = end.GA[:-1], start.GA[1:]
+    both = np.isfinite(ga) & np.isfinite(gb)
+    ga, gb = np.where(both, ga, 0.0), np.where(both, gb, 0.0)
+    shear = (np.isfinite(end.GA[:-1]) != np.isfinite(start.GA[1:])) | (
+        np.abs(ga - gb) > _JUMP_TOL * np.maximum(np.maximum(np.abs(ga), np.abs(gb)), 1e-300))
+    return np.concatenate([[False], (np.abs(a - b).max((1, 2)) > _JUMP_TOL * scale) | shear])
 
 
-def _dof_map(lay: Layout, start: SectionProperties, end: SectionProperties):
-    """Global numbering (before fixing) and the kink transformations."""
+def _dof_map(lay: Layout, jumps: np.ndarray):
+    """Global numbering (before fixing) and the kink transformations; ``jumps`` (e,) from
+    :func:`_jumps`."""
     ne = lay.n_elements
     count = 0
 
@@ -206,7 +260,7 @@ def _dof_map(lay: Layout, start: SectionProperties, end: SectionProperties):
         left[i] = right[i] = [new(), new()]
         if 0 < i < ne:
             kink = lay.sweep[i] - lay.sweep[i - 1]
-            if kink != 0.0 or _differs(start, end, i):
+            if kink != 0.0 or jumps[i]:
                 right[i] = [new(), new()]
             if kink != 0.0:
                 c, s = np.cos(kink), np.sin(kink)
@@ -219,32 +273,94 @@ def _dof_map(lay: Layout, start: SectionProperties, end: SectionProperties):
     return loc, T, node, count
 
 
+def _dofs(lay: Layout, jumps: np.ndarray, euler: np.ndarray, fixed) -> DofMap:
+    """The free DOFs of a wing on ``lay`` with section ``jumps`` (e,), Euler-Bernoulli
+    elements ``euler`` (e,) (their w_s DOFs fixed) and the ``fixed`` (node, name) pairs."""
+    loc_all, T, node, n_all = _dof_map(lay, jumps)
+    is_fixed = np.zeros(n_all, dtype=bool)
+    for n, name in fixed:
+        is_fixed[node[n, NODE_DOFS.index(name)]] = True
+    is_fixed[loc_all[euler][:, 4:8].ravel()] = True
+    free_index = np.full(n_all, -1)
+    free_index[~is_fixed] = np.arange((~is_fixed).sum())
+    return DofMap(free_index[loc_all], T, free_index[node], int((~is_fixed).sum()))
+
+
 def assemble(wing: Wing, *, fixed=CLAMPED) -> Model:
     """Build sections, element matrices and the global K, M of ``wing``.
 
     ``fixed``: (node, name) pairs with names from ``NODE_DOFS``; default the clamped root.
     Elements with Euler-Bernoulli sections (beam without GA) lose their w_s DOFs.
     """
-    lay = make_layout(wing)
+    return assemble_many([wing], fixed=fixed)[0]
+
+
+def assemble_many(wings: Sequence[Wing], *, fixed=CLAMPED) -> list[Model]:
+    """:func:`assemble` of every wing of ``wings``, in order, built together: the sections of
+    all of them in one call per span, warping correction and box theory (designs differing only
+    in their plies' angles share section rows), the element matrices of all in one call (at most
+    ``ELEMENT_CHUNK`` elements at once), one layout per planform, one DOF map and sparsity
+    pattern per layout and section-jump pattern. Each model equals the one assembled alone."""
+    layouts: dict[tuple, Layout] = {}
+    for w in wings:
+        if (key := planform_key(w)) not in layouts:
+            layouts[key] = make_layout(w)
+    lays = [layouts[planform_key(w)] for w in wings]
+    batches: dict[tuple, list[list[int]]] = {}
+    for k, w in enumerate(wings):
+        chunks = batches.setdefault((w.span, w.analysis.warping_correction,
+                                     w.analysis.box_theory), [[]])
+        if chunks[-1] and sum(lays[m].n_elements for m in chunks[-1]) + lays[k].n_elements \
+                > ELEMENT_CHUNK:
+            chunks.append([])
+        chunks[-1].append(k)
+    out: list = [None] * len(wings)
+    maps: dict[tuple, DofMap] = {}
+    for members in (c for chunks in batches.values() for c in chunks):
+        models = _assembled([wings[k] for k in members], [lays[k] for k in members], fixed, maps)
+        for k, model in zip(members, models):
+            out[k] = model
+    return out
+
+
+def _assembled(wings: list[Wing], lays: list[Layout], fixed, maps: dict[tuple, DofMap]
+               ) -> list[Model]:
+    """The models of ``wings`` (of one span, warping correction and box theory) on ``lays``;
+    ``maps`` keeps the DOF maps by layout and section-jump pattern."""
     sg, wg = element.gauss_rule()
     stations = np.concatenate([[0.0], sg, [1.0, 0.5]])
-    props = station_properties(wing, lay, stations)
+    props = _stations(wings, lays, stations)
     pg = props[:, 1:1 + len(sg)]
-    K24 = element.stiffness(lay.length, sg, wg, pg.stiffness, pg.GA)
-    M24 = element.mass(lay.length, sg, wg, pg.mass, pg.static_moment, pg.polar_inertia,
+    L = np.concatenate([lay.length for lay in lays])
+    K24 = element.stiffness(L, sg, wg, pg.stiffness, pg.GA)
+    M24 = element.mass(L, sg, wg, pg.mass, pg.static_moment, pg.polar_inertia,
                        pg.rotary_inertia)
     red = element.condense(K24, M24)
-    loc_all, T, node, n_all = _dof_map(lay, props[:, 0], props[:, 1 + len(sg)])
-
-    is_fixed = np.zeros(n_all, dtype=bool)
-    for n, name in fixed:
-        is_fixed[node[n, NODE_DOFS.index(name)]] = True
+    jumps = _jumps(props[:, 0], props[:, 1 + len(sg)])
     euler = ~np.isfinite(props.GA[:, 0])
-    is_fixed[loc_all[euler][:, 4:8].ravel()] = True
-    free_index = np.full(n_all, -1)
-    free_index[~is_fixed] = np.arange((~is_fixed).sum())
-    dofs = DofMap(free_index[loc_all], T, free_index[node], int((~is_fixed).sum()))
-    K, M = dofs.scatter(red.K), dofs.scatter(red.M)
-    rules.finite(K, "the stiffness matrix")
-    rules.finite(M, "the mass matrix")
-    return Model(lay, props, stations, wg, K, M, dofs, red.recovery)
+    ends = np.cumsum([lay.n_elements for lay in lays])
+    parts = [slice(a, b) for a, b in zip(np.r_[0, ends[:-1]], ends)]
+    dofs = []
+    for lay, part in zip(lays, parts):
+        key = (id(lay), jumps[part][1:].tobytes(), euler[part].tobytes(), tuple(fixed))
+        if key not in maps:
+            maps[key] = _dofs(lay, jumps[part], euler[part], fixed)
+        dofs.append(maps[key])
+    K: list = [None] * len(wings)
+    M: list = [None] * len(wings)
+    shared: dict[int, list[int]] = {}
+    for k, d in enumerate(dofs):
+        shared.setdefault(id(d), []).append(k)
+    for members in shared.values():
+        rows = np.concatenate([np.arange(parts[k].start, parts[k].stop) for k in members])
+        d, e = dofs[members[0]], lays[members[0]].n_elements
+        for out, Ae in ((K, red.K), (M, red.M)):
+            for k, A in zip(members, d.scatter_many(Ae[rows].reshape(len(members), e, 12, 12))):
+                out[k] = A
+    models = []
+    for k, (lay, part) in enumerate(zip(lays, parts)):
+        rules.finite(K[k], "the stiffness matrix")
+        rules.finite(M[k], "the mass matrix")
+        models.append(Model(lay, props[part], stations, wg, K[k], M[k], dofs[k],
+                            red.recovery[part]))
+    return models
