@@ -16,6 +16,7 @@ from solver.analysis import (
                              analyze,
                              build_aero,
                              build_structure,
+                             build_structures,
                              match_mach,
                              mesh_extrapolation,
                              solve_divergence,
@@ -47,7 +48,7 @@ from solver.rules import ModelError
 from solver.stability.divergence import Divergence
 from solver.stability.flutter import Crossing, Curves, FlutterSolution
 from solver.stability.margins import Margin
-from solver.structure.assembly import Model, assemble
+from solver.structure.assembly import Model, assemble, assemble_many
 from solver.structure.fields import Fields, fields
 from solver.structure.modes import Modes, NoStiffnessError, natural_modes
 from solver.structure.section import SectionProperties, section_properties
@@ -73,12 +74,12 @@ __all__ = [
     "Damage", "Flow", "AeroOptions", "AnalysisOptions", "model_names",
     # analysis and its stages
     "analyze", "Analysis", "Flutter", "Note", "Stages", "Structure", "build_structure",
-    "solve_modes", "build_aero", "solve_divergence", "solve_flutter", "solve_margins",
+    "build_structures", "solve_modes", "build_aero", "solve_divergence", "solve_flutter", "solve_margins",
     "Divergence", "FlutterSolution", "Crossing", "Curves", "Margin", "Modes", "NoStiffnessError",
     "analysis_json", "match_mach", "MatchedPoint", "matched_json", "mesh_extrapolation",
     "MeshExtrapolation",
     # structure
-    "Model", "assemble", "natural_modes", "SectionProperties", "section_properties", "Fields",
+    "Model", "assemble", "assemble_many", "natural_modes", "SectionProperties", "section_properties", "Fields",
     "fields", "StaticResult", "load_vector", "solve_static",
     # studies
     "run_study", "PlyRotation", "DamageLevel", "DamageSite", "SweepAngle", "AirDensity",

@@ -33,7 +33,7 @@ from solver.stability import divergence as div
 from solver.stability import flutter as fl
 from solver.stability import margins as mg
 from solver.stability import validity
-from solver.structure.assembly import Model, assemble
+from solver.structure.assembly import Model, assemble_many
 from solver.structure.damage import damage_factors
 from solver.structure.modes import Modes, NoStiffnessError, natural_modes
 from solver.structure.section import SectionProperties
@@ -137,8 +137,14 @@ class Analysis:
 
 def build_structure(wing: Wing) -> Structure:
     """Stage 1: sections at the Gauss stations and element midpoints, element matrices, K, M."""
-    model = assemble(wing)
-    return Structure(model, model.midpoint_props, tuple(_destroyed_covers(wing)))
+    return build_structures([wing])[0]
+
+
+def build_structures(wings: Sequence[Wing]) -> list[Structure]:
+    """:func:`build_structure` of every wing of ``wings``, built together
+    (:func:`~solver.structure.assembly.assemble_many`): each equals the one built alone."""
+    return [Structure(model, model.midpoint_props, tuple(_destroyed_covers(wing)))
+            for wing, model in zip(wings, assemble_many(wings))]
 
 
 def solve_modes(structure: Structure, count: int) -> Modes:
@@ -435,8 +441,12 @@ class Stages:
         (:func:`~solver.stability.flutter.vg_many`: each design's answer is the one it has
         alone); the stages before are each wing's own, shared through the memory of these
         stages (a layup study builds its aerodynamic geometry once); p-k runs design by
-        design."""
-        fronts = [self._front(w) for w in wings]
+        design. The structures not in the memory are built together (:func:`build_structures`)."""
+        keys = [_Keys.of(w) for w in wings]
+        for w in wings:
+            resources.check_memory(w.n_elements, w.analysis.modes)
+        structures = self._structures(wings, keys)
+        fronts = [self._front(w, k, s) for w, k, s in zip(wings, keys, structures)]
         batches: dict[int, list[int]] = {}
         for n, f in enumerate(fronts):
             if isinstance(f, _Front) and f.wing.analysis.method == "vg":
@@ -453,12 +463,23 @@ class Stages:
         return [f if isinstance(f, Analysis) else _finish(f, solutions.get(n))
                 for n, f in enumerate(fronts)]
 
-    def _front(self, wing: Wing) -> Analysis | _Front:
-        """Stages 1-4a of ``wing``, or its whole analysis when it has no stiffness."""
+    def _structures(self, wings: Sequence[Wing], keys: list[_Keys]) -> list[Structure]:
+        """Stage 1 of every wing: the memory's where it has it, the others built together (one
+        per key: the same key, the same object)."""
+        memo = self._memo["structure"].items
+        known = {k.structure: memo[k.structure] for k in keys if k.structure in memo}
+        missing: dict[Hashable, Wing] = {}
+        for w, k in zip(wings, keys):
+            if k.structure not in known:
+                missing.setdefault(k.structure, w)
+        known.update(zip(missing, build_structures(list(missing.values()))))
+        return [known[k.structure] for k in keys]
+
+    def _front(self, wing: Wing, keys: _Keys, structure: Structure) -> Analysis | _Front:
+        """Stages 1-4a of ``wing`` on its ``structure`` (kept in the memory for the stages
+        after), or its whole analysis when it has no stiffness."""
         opts = wing.analysis
-        keys = _Keys.of(wing)
-        resources.check_memory(wing.n_elements, opts.modes)
-        structure = self.structure(wing, keys)
+        structure = self._get("structure", keys.structure, lambda: structure)
         try:
             modes = self.modes(wing, keys)
         except NoStiffnessError:

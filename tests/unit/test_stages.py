@@ -16,24 +16,28 @@ from wingviz.samples import find_sample
 
 
 class Counter:
-    """Wraps a function and counts its calls."""
+    """Wraps a function and counts its calls (``each``: the items of its first argument,
+    for a function of many designs)."""
 
-    def __init__(self, fn):
-        self.fn, self.calls = fn, 0
+    def __init__(self, fn, each: bool = False):
+        self.fn, self.calls, self.each = fn, 0, each
 
     def __call__(self, *args, **kwargs):
-        self.calls += 1
+        self.calls += len(args[0]) if self.each else 1
         return self.fn(*args, **kwargs)
 
 
 @pytest.fixture
 def counted(monkeypatch):
-    """Counters on the strip geometry build and the structure, modes and aero stages."""
-    counts = {name: Counter(getattr(owner, attr)) for name, owner, attr in (
-        ("geometry", strip.StripModel, "geometry"), ("structure", stages_module, "build_structure"),
-        ("modes", stages_module, "solve_modes"), ("operator", stages_module, "build_aero"))}
+    """Counters on the strip geometry build and the structure (designs built), modes and aero
+    stages."""
+    counts = {name: Counter(getattr(owner, attr), attr == "build_structures")
+              for name, owner, attr in (
+                  ("geometry", strip.StripModel, "geometry"),
+                  ("structure", stages_module, "build_structures"),
+                  ("modes", stages_module, "solve_modes"), ("operator", stages_module, "build_aero"))}
     monkeypatch.setattr(strip.StripModel, "geometry", lambda self, wing: counts["geometry"](self, wing))
-    for name, attr in (("structure", "build_structure"), ("modes", "solve_modes"),
+    for name, attr in (("structure", "build_structures"), ("modes", "solve_modes"),
                        ("operator", "build_aero")):
         monkeypatch.setattr(stages_module, attr, counts[name])
     return counts
