@@ -238,10 +238,11 @@ class _Sums:
         return _Sums(*(a + b for a, b in zip(self.__dict__.values(), other.__dict__.values())))
 
 
-def _stack_sums(y, wy, z_lo, z_hi, plies: _Plies, factors, stiffness: bool = True) -> _Sums:
-    """Integrate a ply stack over the chord: y, wy (n, G); z_lo, z_hi (n, G, P); factors (n, P).
-    ``stiffness=False``: the inertia and the transverse shear only (DL zero)."""
-    m0, m1, m2 = thickness_moments(z_lo, z_hi)
+def _stack_sums(y, wy, moments, plies: _Plies, factors, stiffness: bool = True) -> _Sums:
+    """Integrate a ply stack over the chord: y, wy (n, G); the plies' thickness ``moments``
+    ∫dz, ∫z dz, ∫z² dz (n, G, P) (:func:`~solver.structure.laminate.thickness_moments`);
+    factors (n, P). ``stiffness=False``: the inertia and the transverse shear only (DL zero)."""
+    m0, m1, m2 = moments
     rho = plies.density
     mass = np.einsum("ng,ngp,p->n", wy, m0, rho)
     Sy = np.einsum("ng,ng,ngp,p->n", wy, y, m0, rho)
@@ -328,7 +329,7 @@ def _plate(segment: Segment, s, factors, plies, span, warping) -> SectionPropert
     y, wy = _gauss(-chord / 2, chord / 2, 2)
     t = plies[0].thickness
     z_lo, z_hi = (np.broadcast_to(z, (n, 2, len(t))) for z in ply_faces(t, t.sum() / 2))
-    sums = _stack_sums(y, wy, z_lo, z_hi, plies[0], factors[0])
+    sums = _stack_sums(y, wy, thickness_moments(z_lo, z_hi), plies[0], factors[0])
     return _finish(segment, s, sums, np.zeros(n), chord / 2, chord, span, warping)
 
 
@@ -339,16 +340,17 @@ def _box(segment: Segment, sec: BoxSection, s, factors, plies, span, warping, th
     :func:`sections_properties` can solve the boxes of a wing together); it returns the
     :class:`SectionProperties`."""
     paper = theory == "paper"
-    ys, zt, zb = station_arrays(sec.root, sec.tip, s)                # (n, 4)
-    ct, cb = cubic_coefficients(ys, zt), cubic_coefficients(ys, zb)
-    y, wy = _gauss(ys[:, 0], ys[:, 3], CHORDWISE_POINTS)            # (n, G), from the LE
     tt, tb = plies[0].thickness, plies[1].thickness
-    mid_t, mid_b = eval_cubic(ct, y), eval_cubic(cb, y)             # (n, G)
-    top_lo, top_hi = ply_faces(tt, mid_t[..., None] + tt.sum() / 2)
-    bot_lo, bot_hi = ply_faces(tb, mid_b[..., None] - tb.sum() / 2, downward=False)
     webs = [(i, w) for i, w in enumerate(sec.webs) if w is not None]
     strs = [(j, st) for j, st in enumerate(sec.stringers) if st is not None]
-    node_y = np.concatenate([ys, ys], axis=1)                       # (n, 8)
+    s, rows = np.unique(s, return_inverse=True)   # the geometry at each distinct station
+    ys, zt, zb = station_arrays(sec.root, sec.tip, s)                # (u, 4)
+    ct, cb = cubic_coefficients(ys, zt), cubic_coefficients(ys, zb)
+    y, wy = _gauss(ys[:, 0], ys[:, 3], CHORDWISE_POINTS)            # (u, G), from the LE
+    mid_t, mid_b = eval_cubic(ct, y), eval_cubic(cb, y)             # (u, G)
+    top_lo, top_hi = ply_faces(tt, mid_t[..., None] + tt.sum() / 2)
+    bot_lo, bot_hi = ply_faces(tb, mid_b[..., None] - tb.sum() / 2, downward=False)
+    node_y = np.concatenate([ys, ys], axis=1)                       # (u, 8)
     node_z = np.concatenate([zt, zb], axis=1)
 
     # geometric centroid of all structural material (file datum)
@@ -363,12 +365,16 @@ def _box(segment: Segment, sec: BoxSection, s, factors, plies, span, warping, th
         moment = moment + st.area * node_z[:, j]
     z_c = moment / area
     y_ref = reference_offset(segment, s)
+    zc = z_c[:, None, None]
+    top = [m[rows] for m in thickness_moments(top_lo - zc, top_hi - zc)]   # (n, G, P)
+    bottom = [m[rows] for m in thickness_moments(bot_lo - zc, bot_hi - zc)]
+    yr = (y - y_ref[:, None])[rows]
+    ys, zt, zb, ct, cb, wy, node_y, node_z, z_c, y_ref, s = (
+        a[rows] for a in (ys, zt, zb, ct, cb, wy, node_y, node_z, z_c, y_ref, s))   # every row
 
     tw = None if paper else (yield _Kernel(sec, ys, zt, zb, ct, cb, y_ref, z_c, factors, plies))
-    yr = y - y_ref[:, None]
-    zc = z_c[:, None, None]
-    sums = (_stack_sums(yr, wy, top_lo - zc, top_hi - zc, plies[0], factors[0], paper)
-            + _stack_sums(yr, wy, bot_lo - zc, bot_hi - zc, plies[1], factors[1], paper))
+    sums = (_stack_sums(yr, wy, top, plies[0], factors[0], paper)
+            + _stack_sums(yr, wy, bottom, plies[1], factors[1], paper))
     if tw is not None and webs:   # thin-walled: the spars carry the vertical shear, not the covers
         sums = _Sums(sums.DL, np.zeros_like(sums.GA), sums.mass, sums.Sy, sums.Iyy, sums.Izz)
     if strs:   # (the thin-walled theory takes the stringers' stiffness itself: EA 0 here)
