@@ -365,14 +365,14 @@ def _box(segment: Segment, sec: BoxSection, s, factors, plies, span, warping, th
         moment = moment + st.area * node_z[:, j]
     z_c = moment / area
     y_ref = reference_offset(segment, s)
+    tw = None if paper else (
+        yield _Kernel(sec, ys, zt, zb, ct, cb, y_ref, z_c, rows, factors, plies))
     zc = z_c[:, None, None]
     top = [m[rows] for m in thickness_moments(top_lo - zc, top_hi - zc)]   # (n, G, P)
     bottom = [m[rows] for m in thickness_moments(bot_lo - zc, bot_hi - zc)]
     yr = (y - y_ref[:, None])[rows]
     ys, zt, zb, ct, cb, wy, node_y, node_z, z_c, y_ref, s = (
         a[rows] for a in (ys, zt, zb, ct, cb, wy, node_y, node_z, z_c, y_ref, s))   # every row
-
-    tw = None if paper else (yield _Kernel(sec, ys, zt, zb, ct, cb, y_ref, z_c, factors, plies))
     sums = (_stack_sums(yr, wy, top, plies[0], factors[0], paper)
             + _stack_sums(yr, wy, bottom, plies[1], factors[1], paper))
     if tw is not None and webs:   # thin-walled: the spars carry the vertical shear, not the covers
@@ -417,7 +417,9 @@ class _ThinWalledBox:
 
 @dataclass(frozen=True)
 class _Kernel:
-    """What the thin-walled kernel needs of one box at its n stations (see :func:`_box`)."""
+    """What the thin-walled kernel needs of one box (see :func:`_box`): its geometry at u
+    distinct stations (``ys`` ... ``z_c``), the station of each of its n ``rows``, and per row
+    the damage ``factors`` and the ``plies`` (:class:`_Plies`)."""
 
     sec: BoxSection
     ys: np.ndarray
@@ -427,6 +429,7 @@ class _Kernel:
     cb: np.ndarray
     y_ref: np.ndarray
     z_c: np.ndarray
+    rows: np.ndarray
     factors: tuple
     plies: tuple
 
@@ -448,12 +451,13 @@ class _Kernel:
     def stringer_EA(self) -> np.ndarray:
         """E·A [N] (n, b) of the stringers."""
         EA = [st.material.E1 * st.area for st in self.sec.stringers if st is not None]
-        return np.broadcast_to(np.array(EA, dtype=float), (len(self.y_ref), len(EA)))
+        return np.broadcast_to(np.array(EA, dtype=float), (len(self.rows), len(EA)))
 
 
 def _thin_walled(boxes: list[_Kernel]) -> list[_ThinWalledBox]:
     """The boxes by the closed-section theory (module ``thin_walled``), each about its
-    (y_ref, z_c): those with webs and stringers at the same positions in one call."""
+    (y_ref, z_c): those with webs and stringers at the same positions in one call, the walls'
+    geometry formed once a distinct station."""
     out: list = [None] * len(boxes)
     groups: dict[tuple, list[int]] = {}
     for k, b in enumerate(boxes):
@@ -462,6 +466,8 @@ def _thin_walled(boxes: list[_Kernel]) -> list[_ThinWalledBox]:
         def cat(name: str, members=members) -> np.ndarray:
             return np.concatenate([getattr(boxes[k], name) for k in members])
         ys, zt, zb, y_ref, z_c = (cat(k) for k in ("ys", "zt", "zb", "y_ref", "z_c"))
+        first = np.cumsum([0] + [len(boxes[k].ys) for k in members[:-1]])
+        rows = np.concatenate([boxes[k].rows + f for k, f in zip(members, first)])
         walls = thin_walled.box_walls(ys, cat("ct"), cat("cb"), zt, zb, at, (y_ref, z_c))
         abd = np.concatenate([boxes[k].laminates() for k in members])
         unique = thin_walled.WallMatrices.of(abd)
@@ -470,20 +476,20 @@ def _thin_walled(boxes: list[_Kernel]) -> list[_ThinWalledBox]:
         booms = None
         if nodes:
             ix = np.array(nodes)
-            booms = (np.concatenate([ys, ys], axis=1)[:, ix] - y_ref[:, None],
-                     np.concatenate([zt, zb], axis=1)[:, ix] - z_c[:, None],
+            booms = ((np.concatenate([ys, ys], axis=1)[:, ix] - y_ref[:, None])[rows],
+                     (np.concatenate([zt, zb], axis=1)[:, ix] - z_c[:, None])[rows],
                      np.concatenate([boxes[k].stringer_EA() for k in members]), ix)
-        section = thin_walled.box_section(walls, mats, booms)
+        section = thin_walled.box_section(walls, mats, booms, rows)
         covers = slice(0, 6)
         shear = mats.shear                                              # (n, walls)
         ds = walls.ds[:, covers]
-        chordwise = ((ds * walls.sy[:, covers] ** 2).sum(2) * shear[:, covers]).sum(1)
+        chordwise = ((ds * walls.sy[:, covers] ** 2).sum(2)[rows] * shear[:, covers]).sum(1)
         cover_abd = abd[:, wall[:6]]
-        B16 = (ds * (cover_abd[:, :, None, 0, 5]
-                     + walls.z[:, covers] * cover_abd[:, :, None, 0, 2])).sum((1, 2))
+        B16 = (ds[rows] * (cover_abd[:, :, None, 0, 5]
+                           + walls.z[:, covers][rows] * cover_abd[:, :, None, 0, 2])).sum((1, 2))
         start = 0
         for k in members:
-            part = slice(start, start + len(boxes[k].y_ref))
+            part = slice(start, start + len(boxes[k].rows))
             start = part.stop
             out[k] = _ThinWalledBox(
                 thin_walled.Section(section.S[part], section.shear_centre[part],

@@ -83,6 +83,10 @@ class Walls:
     ds: np.ndarray
     webs: tuple[int, ...]
 
+    def at(self, rows: np.ndarray) -> Walls:
+        """The walls at stations ``rows`` (n,) of these."""
+        return Walls(*(a[rows] for a in (self.y, self.z, self.sy, self.sz, self.ds)), self.webs)
+
     def strain_map(self) -> np.ndarray:
         """(n, w, g, 3, 4): the wall strains (ε_x, κ_x, κ_xs) from e = (ε, κ_w, κ_v, τ′)."""
         M = np.zeros(self.y.shape + (3, 4), dtype=np.result_type(self.y, self.z, self.sy, self.sz))
@@ -177,14 +181,19 @@ def _pairs(webs: tuple[int, ...]) -> np.ndarray:
     return out
 
 
-def box_section(walls: Walls, mats: WallMatrices, booms: tuple | None = None) -> Section:
+def box_section(walls: Walls, mats: WallMatrices, booms: tuple | None = None,
+                rows: np.ndarray | None = None) -> Section:
     """The thin-walled section of a box of ``walls`` with laminates ``mats`` (n, w) (see
     :meth:`WallMatrices.of`); ``booms`` (y, z (n, b) from the origin, EA (n, b) or (b,) [N], node (b,)
-    0-7) axial members (stringers) at the section nodes (0-3 top, 4-7 bottom)."""
-    M = walls.strain_map()                                              # (n, w, g, 3, 4)
-    n, w, g = walls.ds.shape
-    WM = (mats.W[:, :, None] @ M).reshape(n, w * g * 3, 4)
-    K = np.swapaxes((M * walls.ds[..., None, None]).reshape(n, w * g * 3, 4), 1, 2) @ WM
+    0-7) axial members (stringers) at the section nodes (0-3 top, 4-7 bottom). ``rows`` (n,):
+    the station of ``walls`` (given at u distinct stations) of each row (None: n = u, in order);
+    the geometry's own terms are formed once a station."""
+    u, w, g = walls.ds.shape
+    rows = np.arange(u) if rows is None else rows
+    n = len(rows)
+    M = walls.strain_map()                                              # (u, w, g, 3, 4)
+    WM = (mats.W[:, :, None] @ M[rows]).reshape(n, w * g * 3, 4)
+    K = np.swapaxes((M * walls.ds[..., None, None]).reshape(u, w * g * 3, 4), 1, 2)[rows] @ WM
     if booms is not None:
         by, bz, EA, _ = booms
         h = np.stack([np.ones_like(by), bz, by, np.zeros_like(by)], axis=-1)   # (n, b, 4)
@@ -194,14 +203,14 @@ def box_section(walls: Walls, mats: WallMatrices, booms: tuple | None = None) ->
     flows = np.zeros((n, 0, 4))
     S = K
     if nc:
-        length = walls.ds.sum(2)                                        # (n, w)
-        J = mats.H @ (walls.ds[..., None, None] * M).sum(2)              # (n, w, 2, 4)
+        length = walls.ds.sum(2)[rows]                                  # (n, w)
+        J = mats.H @ (walls.ds[..., None, None] * M).sum(2)[rows]        # (n, w, 2, 4)
         LC = (length[..., None, None] * mats.C).reshape(n, -1, 4)        # (n, w, 2·2)
         F = (_pairs(walls.webs) @ LC).reshape(n, nc, nc, 2, 2).transpose(0, 1, 3, 2, 4)
         G = (sign.T @ J.reshape(n, -1, 8)).reshape(n, nc, 2, 4)
         top, bottom = slice(0, 3), slice(3, 6)
         strip = (walls.ds[:, top] * walls.sy[:, top] * (walls.z[:, top] - walls.z[:, bottom])).sum(2)
-        G[:, :, 0, 3] -= 2.0 * strip @ np.abs(sign[:3])                 # 2 A_c
+        G[:, :, 0, 3] -= 2.0 * strip[rows] @ np.abs(sign[:3])           # 2 A_c
         F = F.reshape(n, 2 * nc, 2 * nc)
         G = G.reshape(n, 2 * nc, 4)
         if not mats.alive.all():    # a cell through a wall that lost every ply is open
@@ -213,7 +222,7 @@ def box_section(walls: Walls, mats: WallMatrices, booms: tuple | None = None) ->
         flows = solve_or_pinv(F, G)                                     # (q, μ) per unit e
         S = K + np.swapaxes(G, 1, 2) @ flows
         S = 0.5 * (S + np.swapaxes(S, 1, 2))
-    centre, rigidity, polar = _warping(walls, mats, sign, flows, booms)
+    centre, rigidity, polar = _warping(walls.at(rows), mats, sign, flows, booms)
     return Section(S, centre, rigidity, polar, nc)
 
 
