@@ -209,6 +209,10 @@ class _Plies:
         return cls(np.repeat(Qbar, counts, axis=0), np.repeat(arr["Gxz"], counts, axis=0),
                    arr["density"][0], arr["thickness"][0])
 
+    def at(self, rows: np.ndarray) -> _Plies:
+        """The laminate at ``rows`` of these."""
+        return _Plies(self.Qbar[rows], self.Gxz[rows], self.density, self.thickness)
+
     def abd(self, factors: np.ndarray, *, downward: bool = True) -> np.ndarray:
         """ABD (n, 6, 6) about the mid-surface, plies scaled by ``factors`` (n, P) (see
         :func:`~solver.structure.thin_walled.stack_abd`)."""
@@ -333,12 +337,13 @@ def _plate(segment: Segment, s, factors, plies, span, warping) -> SectionPropert
     return _finish(segment, s, sums, np.zeros(n), chord / 2, chord, span, warping)
 
 
-def _box(segment: Segment, sec: BoxSection, s, factors, plies, span, warping, theory
+def _box(segment: Segment, sec: BoxSection, s, factors, plies, request, span, warping, theory
          ) -> Generator[_Kernel, _ThinWalledBox, SectionProperties]:
     """The box's properties, as a generator: under the thin-walled theory it yields its
     :class:`_Kernel` request once and is sent the :class:`_ThinWalledBox` back (so that
     :func:`sections_properties` can solve the boxes of a wing together); it returns the
-    :class:`SectionProperties`."""
+    :class:`SectionProperties`. ``request`` (n,): which of the group's requests each row is
+    (rows of one request and the same damage factors have the same laminates)."""
     paper = theory == "paper"
     tt, tb = plies[0].thickness, plies[1].thickness
     webs = [(i, w) for i, w in enumerate(sec.webs) if w is not None]
@@ -365,8 +370,12 @@ def _box(segment: Segment, sec: BoxSection, s, factors, plies, span, warping, th
         moment = moment + st.area * node_z[:, j]
     z_c = moment / area
     y_ref = reference_offset(segment, s)
-    tw = None if paper else (
-        yield _Kernel(sec, ys, zt, zb, ct, cb, y_ref, z_c, rows, factors, plies))
+    tw = None
+    if not paper:
+        first, laminate = _laminate_rows(request, factors)
+        tw = yield _Kernel(sec, ys, zt, zb, ct, cb, y_ref, z_c, rows, laminate,
+                           tuple(f[first] for f in factors),
+                           tuple(None if p is None else p.at(first) for p in plies))
     zc = z_c[:, None, None]
     top = [m[rows] for m in thickness_moments(top_lo - zc, top_hi - zc)]   # (n, G, P)
     bottom = [m[rows] for m in thickness_moments(bot_lo - zc, bot_hi - zc)]
@@ -404,6 +413,14 @@ def _box(segment: Segment, sec: BoxSection, s, factors, plies, span, warping, th
                    thin=tw.section, chordwise=tw.chordwise_shear)
 
 
+def _laminate_rows(request: np.ndarray, factors: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct laminates among rows of ``request`` (n,) ids with damage ``factors``
+    (n, P) each: the first row of each (m,), and each row's laminate (n,)."""
+    ident = np.concatenate([request[:, None].astype(float), *factors], axis=1)
+    _, first, laminate = np.unique(ident, axis=0, return_index=True, return_inverse=True)
+    return first, laminate.ravel()
+
+
 @dataclass(frozen=True)
 class _ThinWalledBox:
     """The thin-walled section, the covers' chordwise shear stiffness [N] (γ_xy⁰'s, uncoupled),
@@ -418,8 +435,9 @@ class _ThinWalledBox:
 @dataclass(frozen=True)
 class _Kernel:
     """What the thin-walled kernel needs of one box (see :func:`_box`): its geometry at u
-    distinct stations (``ys`` ... ``z_c``), the station of each of its n ``rows``, and per row
-    the damage ``factors`` and the ``plies`` (:class:`_Plies`)."""
+    distinct stations (``ys`` ... ``z_c``), the station of each of its n ``rows``, the
+    ``laminate`` (n,) of each row among m distinct ones, and their damage ``factors`` (m, P)
+    and ``plies`` (:class:`_Plies` of m rows)."""
 
     sec: BoxSection
     ys: np.ndarray
@@ -430,6 +448,7 @@ class _Kernel:
     y_ref: np.ndarray
     z_c: np.ndarray
     rows: np.ndarray
+    laminate: np.ndarray
     factors: tuple
     plies: tuple
 
@@ -442,7 +461,7 @@ class _Kernel:
         return tuple(j for j, st in enumerate(self.sec.stringers) if st is not None)
 
     def laminates(self) -> np.ndarray:
-        """ABD (n, 2 + webs, 6, 6) of the top, the bottom and each web."""
+        """ABD (m, 2 + webs, 6, 6) of the top, the bottom and each web of each laminate."""
         p, f = self.plies, self.factors
         abd = [p[0].abd(f[0]), p[1].abd(f[1], downward=False)]
         abd += [p[2 + i].abd(f[2 + i]) for i in self.webs]
@@ -470,9 +489,12 @@ def _thin_walled(boxes: list[_Kernel]) -> list[_ThinWalledBox]:
         rows = np.concatenate([boxes[k].rows + f for k, f in zip(members, first)])
         walls = thin_walled.box_walls(ys, cat("ct"), cat("cb"), zt, zb, at, (y_ref, z_c))
         abd = np.concatenate([boxes[k].laminates() for k in members])
+        first = np.cumsum([0] + [len(boxes[k].factors[0]) for k in members[:-1]])
+        laminate = np.concatenate([boxes[k].laminate + f for k, f in zip(members, first)])
         unique = thin_walled.WallMatrices.of(abd)
         wall = [0, 0, 0, 1, 1, 1] + [2 + k for k in range(len(at))]    # each wall's laminate
-        mats = thin_walled.WallMatrices(*(getattr(unique, f)[:, wall] for f in ("W", "C", "H", "alive")))
+        mats = thin_walled.WallMatrices(*(getattr(unique, f)[laminate][:, wall]
+                                          for f in ("W", "C", "H", "alive")))
         booms = None
         if nodes:
             ix = np.array(nodes)
@@ -484,7 +506,7 @@ def _thin_walled(boxes: list[_Kernel]) -> list[_ThinWalledBox]:
         shear = mats.shear                                              # (n, walls)
         ds = walls.ds[:, covers]
         chordwise = ((ds * walls.sy[:, covers] ** 2).sum(2)[rows] * shear[:, covers]).sum(1)
-        cover_abd = abd[:, wall[:6]]
+        cover_abd = abd[laminate][:, wall[:6]]
         B16 = (ds[rows] * (cover_abd[:, :, None, 0, 5]
                            + walls.z[:, covers][rows] * cover_abd[:, :, None, 0, 2])).sum((1, 2))
         start = 0
@@ -578,7 +600,8 @@ def stacked_sections_properties(requests, *, span: float = 1.0, warping: bool = 
         if isinstance(sec, PlateSection):
             out[key] = _plate(segment, s, factors, plies, span, warping)
             continue
-        steps = _box(segment, sec, s, factors, plies, span, warping, theory)
+        request = np.repeat(np.arange(len(members)), counts)
+        steps = _box(segment, sec, s, factors, plies, request, span, warping, theory)
         try:
             kernels[key] = next(steps)
             pending[key] = steps

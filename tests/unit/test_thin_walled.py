@@ -41,7 +41,7 @@ def warping_of(seg):
     f = tuple(np.ones((1, len(lam))) for lam in laminates(sec))
     tw = S._thin_walled([S._Kernel(sec, ys, zt, zb, cubic_coefficients(ys, zt),
                                    cubic_coefficients(ys, zb), p.y_reference, p.z_centroid,
-                                   np.arange(1), f, S._section_plies([sec], [1]))])[0]
+                                   np.arange(1), np.arange(1), f, S._section_plies([sec], [1]))])[0]
     return tw.section.warping_rigidity[0], tw.section.polar_shear[0], p
 
 
