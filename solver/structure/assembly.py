@@ -307,13 +307,16 @@ def assemble_many(wings: Sequence[Wing], *, fixed=CLAMPED) -> list[Model]:
             layouts[key] = make_layout(w)
     lays = [layouts[planform_key(w)] for w in wings]
     batches: dict[tuple, list[list[int]]] = {}
+    filled: dict[tuple, int] = {}        # elements in each batch's last chunk
     for k, w in enumerate(wings):
-        chunks = batches.setdefault((w.span, w.analysis.warping_correction,
-                                     w.analysis.box_theory), [[]])
-        if chunks[-1] and sum(lays[m].n_elements for m in chunks[-1]) + lays[k].n_elements \
-                > ELEMENT_CHUNK:
+        options = (w.span, w.analysis.warping_correction, w.analysis.box_theory)
+        chunks = batches.setdefault(options, [[]])
+        size = lays[k].n_elements
+        if chunks[-1] and filled[options] + size > ELEMENT_CHUNK:
             chunks.append([])
+            filled[options] = 0
         chunks[-1].append(k)
+        filled[options] = filled.get(options, 0) + size
     out: list = [None] * len(wings)
     maps: dict[tuple, DofMap] = {}
     for members in (c for chunks in batches.values() for c in chunks):

@@ -66,12 +66,11 @@ def ply_arrays_many(stacks) -> dict[str, np.ndarray]:
     plies; each material's Q is formed once."""
     plies = [p for stack in stacks for p in stack]
     shape = (len(stacks), len(plies) // max(len(stacks), 1))
-    index: dict[int, int] = {}           # by identity: every material is alive in ``plies``
-    materials = []
-    for p in plies:
-        if index.setdefault(id(p.material), len(materials)) == len(materials):
-            materials.append(p.material)
-    which = np.array([index[id(p.material)] for p in plies], dtype=int).reshape(shape)
+    found = [p.material for p in plies]
+    index: dict[int, int] = {}           # by identity: every material is alive in ``found``
+    which = np.array([index.setdefault(id(m), len(index)) for m in found],
+                     dtype=int).reshape(shape)
+    materials = list({id(m): m for m in found}.values())       # in the order of ``index``
     Q = np.array([reduced_stiffness(m) for m in materials]).reshape(-1, 3, 3)[which]
     angle = _values([p.angle for p in plies]).reshape(shape)
     c2, s2 = np.cos(angle) ** 2, np.sin(angle) ** 2

@@ -624,12 +624,12 @@ def _shape(segment: Segment) -> tuple:
     chords = (segment.root_chord, segment.tip_chord)
     if isinstance(sec, BeamSection):
         return ("beam", chords, sec)
-    thicknesses = tuple(tuple((p.thickness, p.material.density) for p in lam)
+    thicknesses = tuple(tuple([(p.thickness, p.material.density) for p in lam])
                         for lam in laminates(sec))
     if isinstance(sec, PlateSection):
         return ("plate", chords, thicknesses)
-    stringers = tuple(None if st is None else (st.area, st.material.E1, st.material.density)
-                      for st in sec.stringers)
+    stringers = tuple([None if st is None else (st.area, st.material.E1, st.material.density)
+                       for st in sec.stringers])
     return ("box", chords, sec.root, sec.tip, thicknesses, stringers, sec.nonstructural_mass,
             sec.nonstructural_position, sec.nonstructural_inertia)
 
