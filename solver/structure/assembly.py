@@ -10,6 +10,7 @@ element whose sweep differs by δ from its inboard neighbour sees
 """
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
 from dataclasses import fields as dc_fields
@@ -33,6 +34,11 @@ CLAMPED = ((0, "w_b"), (0, "w_b'"), (0, "w_s"), (0, "tau"))
 """The clamped root: w_s' (shear strain) and tau' stay free (no extra warping restraint)."""
 
 _JUMP_TOL = 1e-9
+
+_DOF_MAPS: OrderedDict[tuple, DofMap] = OrderedDict()
+"""The last DOF maps built, by planform, section-jump pattern, Euler elements and fixed DOFs:
+a study's designs share one, and its sparsity pattern."""
+_DOF_MAPS_KEPT = 64
 
 ELEMENT_CHUNK = 4096
 """The most elements (of all designs) :func:`assemble_many` builds at once: its element
@@ -283,7 +289,10 @@ def _dofs(lay: Layout, jumps: np.ndarray, euler: np.ndarray, fixed) -> DofMap:
     is_fixed[loc_all[euler][:, 4:8].ravel()] = True
     free_index = np.full(n_all, -1)
     free_index[~is_fixed] = np.arange((~is_fixed).sum())
-    return DofMap(free_index[loc_all], T, free_index[node], int((~is_fixed).sum()))
+    dofs = DofMap(free_index[loc_all], T, free_index[node], int((~is_fixed).sum()))
+    for a in (dofs.loc, dofs.T, dofs.node_index):
+        a.setflags(write=False)       # shared by every model of its layout and jumps
+    return dofs
 
 
 def assemble(wing: Wing, *, fixed=CLAMPED) -> Model:
@@ -301,11 +310,12 @@ def assemble_many(wings: Sequence[Wing], *, fixed=CLAMPED) -> list[Model]:
     in their plies' angles share section rows), the element matrices of all in one call (at most
     ``ELEMENT_CHUNK`` elements at once), one layout per planform, one DOF map and sparsity
     pattern per layout and section-jump pattern. Each model equals the one assembled alone."""
+    planforms = [planform_key(w) for w in wings]
     layouts: dict[tuple, Layout] = {}
-    for w in wings:
-        if (key := planform_key(w)) not in layouts:
+    for w, key in zip(wings, planforms):
+        if key not in layouts:
             layouts[key] = make_layout(w)
-    lays = [layouts[planform_key(w)] for w in wings]
+    lays = [layouts[key] for key in planforms]
     batches: dict[tuple, list[list[int]]] = {}
     filled: dict[tuple, int] = {}        # elements in each batch's last chunk
     for k, w in enumerate(wings):
@@ -318,18 +328,18 @@ def assemble_many(wings: Sequence[Wing], *, fixed=CLAMPED) -> list[Model]:
         chunks[-1].append(k)
         filled[options] = filled.get(options, 0) + size
     out: list = [None] * len(wings)
-    maps: dict[tuple, DofMap] = {}
     for members in (c for chunks in batches.values() for c in chunks):
-        models = _assembled([wings[k] for k in members], [lays[k] for k in members], fixed, maps)
+        models = _assembled([wings[k] for k in members], [lays[k] for k in members],
+                            [planforms[k] for k in members], fixed)
         for k, model in zip(members, models):
             out[k] = model
     return out
 
 
-def _assembled(wings: list[Wing], lays: list[Layout], fixed, maps: dict[tuple, DofMap]
+def _assembled(wings: list[Wing], lays: list[Layout], planforms: list[tuple], fixed
                ) -> list[Model]:
-    """The models of ``wings`` (of one span, warping correction and box theory) on ``lays``;
-    ``maps`` keeps the DOF maps by layout and section-jump pattern."""
+    """The models of ``wings`` (of one span, warping correction and box theory) on ``lays``
+    (of :func:`~solver.structure.layout.planform_key` ``planforms``)."""
     sg, wg = element.gauss_rule()
     stations = np.concatenate([[0.0], sg, [1.0, 0.5]])
     props = _stations(wings, lays, stations)
@@ -344,11 +354,13 @@ def _assembled(wings: list[Wing], lays: list[Layout], fixed, maps: dict[tuple, D
     ends = np.cumsum([lay.n_elements for lay in lays])
     parts = [slice(a, b) for a, b in zip(np.r_[0, ends[:-1]], ends)]
     dofs = []
-    for lay, part in zip(lays, parts):
-        key = (id(lay), jumps[part][1:].tobytes(), euler[part].tobytes(), tuple(fixed))
-        if key not in maps:
-            maps[key] = _dofs(lay, jumps[part], euler[part], fixed)
-        dofs.append(maps[key])
+    for lay, planform, part in zip(lays, planforms, parts):
+        key = (planform, jumps[part][1:].tobytes(), euler[part].tobytes(), tuple(fixed))
+        if key not in _DOF_MAPS:
+            _DOF_MAPS[key] = _dofs(lay, jumps[part], euler[part], fixed)
+            if len(_DOF_MAPS) > _DOF_MAPS_KEPT:
+                _DOF_MAPS.popitem(last=False)
+        dofs.append(_DOF_MAPS[key])
     K: list = [None] * len(wings)
     M: list = [None] * len(wings)
     shared: dict[int, list[int]] = {}

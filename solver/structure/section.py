@@ -200,15 +200,6 @@ class _Plies:
     density: np.ndarray
     thickness: np.ndarray
 
-    @classmethod
-    def of(cls, stacks, counts: list[int], *, web: bool = False) -> _Plies:
-        """Laminates ``stacks`` (k, of the same ply thicknesses and densities), each repeated
-        over ``counts`` (k,) rows."""
-        arr = ply_arrays_many(stacks)
-        Qbar = thin_walled.web_stiffness(arr["Qbar"]) if web else arr["Qbar"]
-        return cls(np.repeat(Qbar, counts, axis=0), np.repeat(arr["Gxz"], counts, axis=0),
-                   arr["density"][0], arr["thickness"][0])
-
     def at(self, rows: np.ndarray) -> _Plies:
         """The laminate at ``rows`` of these."""
         return _Plies(self.Qbar[rows], self.Gxz[rows], self.density, self.thickness)
@@ -221,10 +212,24 @@ class _Plies:
 
 def _section_plies(sections, counts: list[int]) -> tuple[_Plies | None, ...]:
     """The :class:`_Plies` of each laminate (:data:`~solver.model.SKINS` order; None where
-    there is none) of ``sections`` (k, of one shape), each over ``counts`` (k,) rows."""
-    stacks = list(zip(*(laminates(sec) for sec in sections)))
-    return tuple(_Plies.of(lams, counts, web=j >= 2) if lams[0] else None
-                 for j, lams in enumerate(stacks))
+    there is none) of ``sections`` (k, of one shape, so of the same ply thicknesses and
+    densities), each over ``counts`` (k,) rows: one ply rotation for all of them."""
+    stacks = list(zip(*(laminates(sec) for sec in sections)))          # per laminate: k stacks
+    arr = ply_arrays_many([[p for lams in stacks for lam in lams for p in lam]])
+    out: list[_Plies | None] = []
+    start = 0
+    for j, lams in enumerate(stacks):
+        size = len(lams) * len(lams[0])
+        if not size:
+            out.append(None)
+            continue
+        part = {k: v[0, start:start + size].reshape((len(lams), -1) + v.shape[2:])
+                for k, v in arr.items()}
+        start += size
+        Qbar = thin_walled.web_stiffness(part["Qbar"]) if j >= 2 else part["Qbar"]
+        out.append(_Plies(np.repeat(Qbar, counts, axis=0), np.repeat(part["Gxz"], counts, axis=0),
+                          part["density"][0], part["thickness"][0]))
+    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -414,11 +419,12 @@ def _box(segment: Segment, sec: BoxSection, s, factors, plies, request, span, wa
 
 
 def _laminate_rows(request: np.ndarray, factors: tuple) -> tuple[np.ndarray, np.ndarray]:
-    """The distinct laminates among rows of ``request`` (n,) ids with damage ``factors``
-    (n, P) each: the first row of each (m,), and each row's laminate (n,)."""
+    """The laminates of rows of ``request`` (n,) ids with damage ``factors`` (n, P) each, one
+    for each run of rows of the same request and factors (a request's stations of one
+    element): the first row of each (m,), and each row's laminate (n,)."""
     ident = np.concatenate([request[:, None].astype(float), *factors], axis=1)
-    _, first, laminate = np.unique(ident, axis=0, return_index=True, return_inverse=True)
-    return first, laminate.ravel()
+    new = np.concatenate([[True], (ident[1:] != ident[:-1]).any(1)])
+    return np.flatnonzero(new), np.cumsum(new) - 1
 
 
 @dataclass(frozen=True)
