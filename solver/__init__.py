@@ -79,8 +79,8 @@ __all__ = [
     "analysis_json", "match_mach", "MatchedPoint", "matched_json", "mesh_extrapolation",
     "MeshExtrapolation",
     # structure
-    "Model", "assemble", "assemble_many", "natural_modes", "SectionProperties", "section_properties", "Fields",
-    "fields", "StaticResult", "load_vector", "solve_static",
+    "Model", "assemble", "assemble_many", "natural_modes", "SectionProperties",
+    "section_properties", "Fields", "fields", "StaticResult", "load_vector", "solve_static",
     # studies
     "run_study", "PlyRotation", "DamageLevel", "DamageSite", "SweepAngle", "AirDensity",
     "StudyPoint", "StudyResult", "study_json", "Serial", "LocalProcesses", "rotate_plies",

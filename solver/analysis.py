@@ -21,6 +21,7 @@ from collections import OrderedDict
 from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property
+from typing import cast
 
 import numpy as np
 
@@ -467,7 +468,8 @@ class Stages:
         """Stage 1 of every wing: the memory's where it has it, the others built together (one
         per key: the same key, the same object)."""
         memo = self._memo["structure"].items
-        known = {k.structure: memo[k.structure] for k in keys if k.structure in memo}
+        known: dict[Hashable, Structure] = {k.structure: cast(Structure, memo[k.structure])
+                                            for k in keys if k.structure in memo}
         missing: dict[Hashable, Wing] = {}
         for w, k in zip(wings, keys):
             if k.structure not in known:

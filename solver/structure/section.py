@@ -1,9 +1,10 @@
 """Section stiffness and inertia of beam, plate and box sections (paper Eqs. 9-14).
 
 Everything is vectorised over ``n`` rows (spanwise stations of one segment, or of the same
-segment of several designs whose plies differ only in their angles and materials: see
-:func:`stacked_sections_properties`), ``G`` chordwise Gauss points and ``P`` plies. Coordinates inside: y from the reference axis (positive
-aft), z from the section's geometric (area) centroid (positive up).
+segment of several designs whose plies differ only in their angles and elastic constants: see
+:func:`stacked_sections_properties`), ``G`` chordwise Gauss points and ``P`` plies.
+Coordinates inside: y from the reference axis (positive aft), z from the section's geometric
+(area) centroid (positive up).
 
 Generalised strains, in this order everywhere (the 5x5 ``stiffness``):
 ``(eps_x0, gamma_xy0, kappa_x^w, kappa_xy, kappa_x^v)`` with kappa_x^w = -w_b'',

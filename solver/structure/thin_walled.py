@@ -85,7 +85,8 @@ class Walls:
 
     def at(self, rows: np.ndarray) -> Walls:
         """The walls at stations ``rows`` (n,) of these."""
-        return Walls(*(a[rows] for a in (self.y, self.z, self.sy, self.sz, self.ds)), self.webs)
+        return Walls(self.y[rows], self.z[rows], self.sy[rows], self.sz[rows], self.ds[rows],
+                     self.webs)
 
     def strain_map(self) -> np.ndarray:
         """(n, w, g, 3, 4): the wall strains (ε_x, κ_x, κ_xs) from e = (ε, κ_w, κ_v, τ′)."""
