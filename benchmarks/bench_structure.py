@@ -4,7 +4,7 @@
 Sections, assembly and 10 natural modes of a built-up wing, one BLAS thread (as the CLI runs).
 The wing is the bundled built-up double-swept box (sample_wings/builtup_fsw.toml: eight
 segments of one element, four webs, eight stringers, unsymmetric covers). It is refined by
-giving every segment k elements, k = 1, 2, 4, ..., 128 (8 to 1024 elements). Each timing is the
+giving every segment k elements, k = 1, 2, 4, ..., 64, 125 (8 to 1000 elements, the most a wing may have). Each timing is the
 median of repeated runs (at least 5, until about 0.5 s has been spent, at most 200).
 
 Then the structures of the N designs (default 181) of the default wing's ply-rotation study
@@ -125,7 +125,7 @@ def refinement() -> None:
           f"{MODES} modes, median ms")
     print(f"{'elements':>8} {'DOFs':>6} {'sections ms':>12} {'assemble ms':>12} "
           f"{'modes ms':>10} {'eigen':>7} {'total ms':>10} {'ms/element':>11}  first 3 ω [rad/s]")
-    for k in (1, 2, 4, 8, 16, 32, 64, 128):
+    for k in (1, 2, 4, 8, 16, 32, 64, 125):    # 125: the most elements a wing may have
         wing = refined(base, k)
         lay = layout(wing)
         t_sec = median_ms(lambda: station_properties(wing, lay, stations))
