@@ -77,7 +77,7 @@ def stiffness(L: np.ndarray, s: np.ndarray, w: np.ndarray, C5: np.ndarray, GA: n
     Bt = np.swapaxes(B, -1, -2)
     K = np.einsum("eg,egij->eij", wx, Bt @ (C5 @ B))
     ga = np.where(np.isfinite(GA), GA, 0.0)
-    return K + np.einsum("eg,egi,egj->eij", wx * ga, bs, bs)
+    return K + _outer(wx * ga, bs, bs)
 
 
 def mass(L: np.ndarray, s: np.ndarray, w: np.ndarray, m, S, Ip, Ir) -> np.ndarray:
@@ -92,10 +92,19 @@ def mass(L: np.ndarray, s: np.ndarray, w: np.ndarray, m, S, Ip, Ir) -> np.ndarra
     wx = w[None, :] * L[:, None]
 
     def outer(c, a, b):
-        return np.einsum("eg,egi,egj->eij", wx * c, a, b)
+        return _outer(wx * c, a, b)
 
     Mws = outer(S, Nw, Nt)
     return outer(m, Nw, Nw) - Mws - np.swapaxes(Mws, 1, 2) + outer(Ip, Nt, Nt) + outer(Ir, Nr, Nr)
+
+
+def _outer(c: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Σ_g c a_i b_j (e, 24, 24) for weights c (e, g) and rows a, b (e, g, 24), formed only on
+    the columns where a and b are not all zero (their fields')."""
+    ia, ib = (np.flatnonzero(x.any((0, 1))) for x in (a, b))
+    out = np.zeros(a.shape[:1] + (24, 24), dtype=np.result_type(c, a, b))
+    out[:, ia[:, None], ib] = np.einsum("eg,egi,egj->eij", c, a[..., ia], b[..., ib])
+    return out
 
 
 @dataclass(frozen=True)

@@ -282,10 +282,13 @@ def _stack_sums(y, wy, moments, plies: _Plies, factors, stiffness: bool = True) 
 
 
 def _point_sums(y, z, EA, rho_A) -> _Sums:
-    """Axial members (stringers) at (y, z) (n, S) with E·A [N] and ρ·A [kg/m] (S,)."""
-    h = np.zeros(y.shape + (7,), dtype=np.result_type(y, z))
-    h[..., 0], h[..., 3], h[..., 6] = 1.0, z, y
-    DL = np.einsum("s,nsi,nsj->nij", EA, h, h)
+    """Axial members (stringers) at (y, z) (n, S) with E·A [N] and ρ·A [kg/m] (S,) (E·A all
+    0: the inertia only, as under the thin-walled theory, which takes their stiffness itself)."""
+    DL = np.zeros((len(y), 7, 7), dtype=np.result_type(y, z))
+    if np.any(EA):
+        h = np.zeros(y.shape + (7,), dtype=np.result_type(y, z))
+        h[..., 0], h[..., 3], h[..., 6] = 1.0, z, y
+        DL = np.einsum("s,nsi,nsj->nij", EA, h, h)
     return _Sums(DL, np.zeros(len(y)), np.full(len(y), rho_A.sum()), y @ rho_A,
                  (y**2) @ rho_A, (z**2) @ rho_A)
 
