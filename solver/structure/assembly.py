@@ -40,9 +40,11 @@ _DOF_MAPS: OrderedDict[tuple, DofMap] = OrderedDict()
 a study's designs share one, and its sparsity pattern."""
 _DOF_MAPS_KEPT = 64
 
-ELEMENT_CHUNK = 4096
-"""The most elements (of all designs) :func:`assemble_many` builds at once: its element
-arrays (24×24 per element and Gauss point) stay within some tens of MB."""
+ELEMENT_CHUNK = 256
+"""The most elements (of all designs) :func:`assemble_many` builds at once (a larger wing goes
+alone): the thin-walled kernel holds about 0.15 MB per element, so a chunk stays near 40 MB;
+the default wing's 181-design study is fastest in chunks of this size (its arrays stay in
+cache)."""
 
 
 @dataclass(frozen=True)
