@@ -52,27 +52,19 @@ def transformed_stiffness(Q: np.ndarray, angle) -> np.ndarray:
 
 
 def ply_arrays(plies) -> dict[str, np.ndarray]:
-    """Stack ``plies`` (sequence of :class:`Ply`) into arrays over the plies.
+    """Stack ``plies`` (sequence of :class:`Ply`, any number of laminates' in a row) into
+    arrays over the plies: one rotation for all, each material's Q formed once.
 
     Returns ``Qbar`` (P, 3, 3) [Pa], ``thickness`` (P,) [m], ``density`` (P,) [kg/m^3] and
     ``Gxz`` (P,) [Pa], the transverse shear modulus in the x-z plane, G13 cos² + G23 sin².
     """
-    return {k: v[0] for k, v in ply_arrays_many([tuple(plies)]).items()}
-
-
-def ply_arrays_many(stacks) -> dict[str, np.ndarray]:
-    """:func:`ply_arrays` of ``stacks`` (k sequences of P plies each), stacked: ``Qbar``
-    (k, P, 3, 3) [Pa]; ``thickness``, ``density``, ``Gxz`` (k, P). One rotation for all the
-    plies; each material's Q is formed once."""
-    plies = [p for stack in stacks for p in stack]
-    shape = (len(stacks), len(plies) // max(len(stacks), 1))
+    plies = tuple(plies)
     found = [p.material for p in plies]
     index: dict[int, int] = {}           # by identity: every material is alive in ``found``
-    which = np.array([index.setdefault(id(m), len(index)) for m in found],
-                     dtype=int).reshape(shape)
+    which = np.array([index.setdefault(id(m), len(index)) for m in found], dtype=int)
     materials = list({id(m): m for m in found}.values())       # in the order of ``index``
     Q = np.array([reduced_stiffness(m) for m in materials]).reshape(-1, 3, 3)[which]
-    angle = _values([p.angle for p in plies]).reshape(shape)
+    angle = _values([p.angle for p in plies])
     c2, s2 = np.cos(angle) ** 2, np.sin(angle) ** 2
 
     def per_ply(name: str) -> np.ndarray:
@@ -80,7 +72,7 @@ def ply_arrays_many(stacks) -> dict[str, np.ndarray]:
 
     return {
         "Qbar": transformed_stiffness(Q, angle),
-        "thickness": _values([p.thickness for p in plies]).reshape(shape),
+        "thickness": _values([p.thickness for p in plies]),
         "density": per_ply("density"),
         "Gxz": per_ply("G13") * c2 + per_ply("G23") * s2,
     }

@@ -27,7 +27,7 @@ import numpy as np
 from solver.model import BeamSection, BoxSection, PlateSection, Segment, laminates
 from solver.structure import thin_walled
 from solver.structure.box_geometry import cubic_coefficients, eval_cubic, station_arrays
-from solver.structure.laminate import ply_arrays_many, ply_faces, thickness_moments
+from solver.structure.laminate import ply_arrays, ply_faces, thickness_moments
 from solver.structure.layout import chord_at, reference_offset
 from solver.structure.linalg import solve_or_pinv
 
@@ -216,7 +216,7 @@ def _section_plies(sections, counts: list[int]) -> tuple[_Plies | None, ...]:
     there is none) of ``sections`` (k, of one shape, so of the same ply thicknesses and
     densities), each over ``counts`` (k,) rows: one ply rotation for all of them."""
     stacks = list(zip(*(laminates(sec) for sec in sections)))          # per laminate: k stacks
-    arr = ply_arrays_many([[p for lams in stacks for lam in lams for p in lam]])
+    arr = ply_arrays([p for lams in stacks for lam in lams for p in lam])
     out: list[_Plies | None] = []
     start = 0
     for j, lams in enumerate(stacks):
@@ -224,7 +224,7 @@ def _section_plies(sections, counts: list[int]) -> tuple[_Plies | None, ...]:
         if not size:
             out.append(None)
             continue
-        part = {k: v[0, start:start + size].reshape((len(lams), -1) + v.shape[2:])
+        part = {k: v[start:start + size].reshape((len(lams), -1) + v.shape[1:])
                 for k, v in arr.items()}
         start += size
         Qbar = thin_walled.web_stiffness(part["Qbar"]) if j >= 2 else part["Qbar"]
@@ -516,9 +516,8 @@ def _thin_walled(boxes: list[_Kernel]) -> list[_ThinWalledBox]:
         shear = mats.shear                                              # (n, walls)
         ds = walls.ds[:, covers]
         chordwise = ((ds * walls.sy[:, covers] ** 2).sum(2)[rows] * shear[:, covers]).sum(1)
-        cover_abd = abd[laminate][:, wall[:6]]
-        B16 = (ds[rows] * (cover_abd[:, :, None, 0, 5]
-                           + walls.z[:, covers][rows] * cover_abd[:, :, None, 0, 2])).sum((1, 2))
+        a16, a13 = (abd[:, wall[:6], 0, j][laminate][:, :, None] for j in (5, 2))   # (n, 6, 1)
+        B16 = (ds[rows] * (a16 + walls.z[:, covers][rows] * a13)).sum((1, 2))
         start = 0
         for k in members:
             part = slice(start, start + len(boxes[k].rows))
@@ -586,9 +585,9 @@ def stacked_sections_properties(requests, *, span: float = 1.0, warping: bool = 
                                 theory: str = "thin-walled") -> SectionProperties:
     """:func:`section_properties` of several ``(segment, s, factors)``, every request's rows
     joined in request order. Requests whose segments have the same :func:`_shape` (they may
-    differ in their plies' angles and elastic constants: a layup study's designs) are computed as one
-    stack of rows; under the thin-walled theory boxes of the same web and stringer positions
-    are solved together."""
+    differ in their plies' angles and elastic constants: a layup study's designs) are computed
+    as one stack of rows; under the thin-walled theory boxes of the same web and stringer
+    positions are solved together."""
     groups: dict[tuple, list[int]] = {}
     for k, (segment, _, _) in enumerate(requests):
         groups.setdefault(_shape(segment), []).append(k)
