@@ -52,21 +52,29 @@ def transformed_stiffness(Q: np.ndarray, angle) -> np.ndarray:
 
 
 def ply_arrays(plies) -> dict[str, np.ndarray]:
-    """Stack ``plies`` (sequence of :class:`Ply`) into arrays over the plies.
+    """Stack ``plies`` (sequence of :class:`Ply`, any number of laminates' in a row) into
+    arrays over the plies: one rotation for all, each material's Q formed once.
 
     Returns ``Qbar`` (P, 3, 3) [Pa], ``thickness`` (P,) [m], ``density`` (P,) [kg/m^3] and
     ``Gxz`` (P,) [Pa], the transverse shear modulus in the x-z plane, G13 cos² + G23 sin².
     """
     plies = tuple(plies)
-    Q = np.array([reduced_stiffness(p.material) for p in plies]).reshape(-1, 3, 3)
+    found = [p.material for p in plies]
+    index: dict[int, int] = {}           # by identity: every material is alive in ``found``
+    which = np.array([index.setdefault(id(m), len(index)) for m in found], dtype=int)
+    materials = list({id(m): m for m in found}.values())       # in the order of ``index``
+    Q = np.array([reduced_stiffness(m) for m in materials]).reshape(-1, 3, 3)[which]
     angle = _values([p.angle for p in plies])
     c2, s2 = np.cos(angle) ** 2, np.sin(angle) ** 2
+
+    def per_ply(name: str) -> np.ndarray:
+        return np.array([getattr(m, name) for m in materials], dtype=float).reshape(-1)[which]
+
     return {
         "Qbar": transformed_stiffness(Q, angle),
         "thickness": _values([p.thickness for p in plies]),
-        "density": np.array([p.material.density for p in plies], dtype=float),
-        "Gxz": (np.array([p.material.G13 for p in plies]) * c2
-                + np.array([p.material.G23 for p in plies]) * s2),
+        "density": per_ply("density"),
+        "Gxz": per_ply("G13") * c2 + per_ply("G23") * s2,
     }
 
 

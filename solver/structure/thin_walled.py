@@ -23,17 +23,11 @@ cells.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache, lru_cache
+from functools import cache
 
 import numpy as np
 
-from solver.structure.laminate import (
-    ply_arrays,
-    ply_faces,
-    reduced_stiffness,
-    thickness_moments,
-    transformed_stiffness,
-)
+from solver.structure.laminate import ply_arrays, ply_faces, thickness_moments
 from solver.structure.linalg import solve_or_pinv
 
 COVER_POINTS = 4
@@ -88,6 +82,11 @@ class Walls:
     sz: np.ndarray
     ds: np.ndarray
     webs: tuple[int, ...]
+
+    def at(self, rows: np.ndarray) -> Walls:
+        """The walls at stations ``rows`` (n,) of these."""
+        return Walls(self.y[rows], self.z[rows], self.sy[rows], self.sz[rows], self.ds[rows],
+                     self.webs)
 
     def strain_map(self) -> np.ndarray:
         """(n, w, g, 3, 4): the wall strains (ε_x, κ_x, κ_xs) from e = (ε, κ_w, κ_v, τ′)."""
@@ -183,14 +182,19 @@ def _pairs(webs: tuple[int, ...]) -> np.ndarray:
     return out
 
 
-def box_section(walls: Walls, mats: WallMatrices, booms: tuple | None = None) -> Section:
+def box_section(walls: Walls, mats: WallMatrices, booms: tuple | None = None,
+                rows: np.ndarray | None = None) -> Section:
     """The thin-walled section of a box of ``walls`` with laminates ``mats`` (n, w) (see
     :meth:`WallMatrices.of`); ``booms`` (y, z (n, b) from the origin, EA (n, b) or (b,) [N], node (b,)
-    0-7) axial members (stringers) at the section nodes (0-3 top, 4-7 bottom)."""
-    M = walls.strain_map()                                              # (n, w, g, 3, 4)
-    n, w, g = walls.ds.shape
-    WM = (mats.W[:, :, None] @ M).reshape(n, w * g * 3, 4)
-    K = np.swapaxes((M * walls.ds[..., None, None]).reshape(n, w * g * 3, 4), 1, 2) @ WM
+    0-7) axial members (stringers) at the section nodes (0-3 top, 4-7 bottom). ``rows`` (n,):
+    the station of ``walls`` (given at u distinct stations) of each row (None: n = u, in order);
+    the geometry's own terms are formed once a station."""
+    u, w, g = walls.ds.shape
+    rows = np.arange(u) if rows is None else rows
+    n = len(rows)
+    M = walls.strain_map()                                              # (u, w, g, 3, 4)
+    WM = (mats.W[:, :, None] @ M[rows]).reshape(n, w * g * 3, 4)
+    K = np.swapaxes((M * walls.ds[..., None, None]).reshape(u, w * g * 3, 4), 1, 2)[rows] @ WM
     if booms is not None:
         by, bz, EA, _ = booms
         h = np.stack([np.ones_like(by), bz, by, np.zeros_like(by)], axis=-1)   # (n, b, 4)
@@ -200,14 +204,14 @@ def box_section(walls: Walls, mats: WallMatrices, booms: tuple | None = None) ->
     flows = np.zeros((n, 0, 4))
     S = K
     if nc:
-        length = walls.ds.sum(2)                                        # (n, w)
-        J = mats.H @ (walls.ds[..., None, None] * M).sum(2)              # (n, w, 2, 4)
+        length = walls.ds.sum(2)[rows]                                  # (n, w)
+        J = mats.H @ (walls.ds[..., None, None] * M).sum(2)[rows]        # (n, w, 2, 4)
         LC = (length[..., None, None] * mats.C).reshape(n, -1, 4)        # (n, w, 2·2)
         F = (_pairs(walls.webs) @ LC).reshape(n, nc, nc, 2, 2).transpose(0, 1, 3, 2, 4)
         G = (sign.T @ J.reshape(n, -1, 8)).reshape(n, nc, 2, 4)
         top, bottom = slice(0, 3), slice(3, 6)
         strip = (walls.ds[:, top] * walls.sy[:, top] * (walls.z[:, top] - walls.z[:, bottom])).sum(2)
-        G[:, :, 0, 3] -= 2.0 * strip @ np.abs(sign[:3])                 # 2 A_c
+        G[:, :, 0, 3] -= 2.0 * strip[rows] @ np.abs(sign[:3])           # 2 A_c
         F = F.reshape(n, 2 * nc, 2 * nc)
         G = G.reshape(n, 2 * nc, 4)
         if not mats.alive.all():    # a cell through a wall that lost every ply is open
@@ -219,7 +223,7 @@ def box_section(walls: Walls, mats: WallMatrices, booms: tuple | None = None) ->
         flows = solve_or_pinv(F, G)                                     # (q, μ) per unit e
         S = K + np.swapaxes(G, 1, 2) @ flows
         S = 0.5 * (S + np.swapaxes(S, 1, 2))
-    centre, rigidity, polar = _warping(walls, mats, sign, flows, booms)
+    centre, rigidity, polar = _warping(walls.at(rows), mats, sign, flows, booms)
     return Section(S, centre, rigidity, polar, nc)
 
 
@@ -300,26 +304,35 @@ def _warping(walls: Walls, mats: WallMatrices, sign, flows, booms) -> tuple[np.n
 def laminate_abd(plies, factors: np.ndarray, *, downward: bool = True,
                  web: bool = False) -> np.ndarray:
     """ABD (n, 6, 6) of ``plies`` about their mid-surface at n stations, each ply's stiffness
-    scaled by ``factors`` (n, P). Plies are listed from the +n face (``downward``: covers'
-    top, webs' forward face) or from the -n face (bottom cover). Cover angles are positive
-    from x towards the leading edge (-s); web angles (``web``) from x towards the top (+s)."""
-    terms = _ply_terms(tuple(plies), downward, web)                          # (P, 6, 6)
-    return np.einsum("np,pij->nij", np.asarray(factors, dtype=float), terms)
-
-
-@lru_cache(maxsize=256)
-def _ply_terms(plies: tuple, downward: bool, web: bool) -> np.ndarray:
-    """Each ply's contribution (P, 6, 6) to the ABD of :func:`laminate_abd` (a laminate's
-    plies do not change while a wing is solved, so this is kept)."""
+    scaled by ``factors`` (n, P) (see :func:`stack_abd`); ``web``: the plies' angles are a
+    web's (see :func:`web_stiffness`)."""
     arr = ply_arrays(plies)
-    Qbar = arr["Qbar"]
-    if web:
-        Q = np.array([reduced_stiffness(p.material) for p in plies])
-        Qbar = transformed_stiffness(Q, -np.array([p.angle for p in plies], dtype=float))
-    t = arr["thickness"]
+    Qbar = web_stiffness(arr["Qbar"]) if web else arr["Qbar"]
+    factors = np.asarray(factors)
+    return stack_abd(np.broadcast_to(Qbar, factors.shape + (3, 3)), arr["thickness"], factors,
+                     downward=downward)
+
+
+def web_stiffness(Qbar: np.ndarray) -> np.ndarray:
+    """Q̄ (..., 3, 3) [Pa] of web plies from the covers' Q̄ (..., 3, 3) at the same angles.
+    Cover angles are positive from x towards the leading edge (-s), web angles from x towards
+    the top (+s): a web ply's Q̄ is the cover formula's at -θ, whose Q̄16 and Q̄26 (odd in θ)
+    change sign, exactly."""
+    return Qbar * _MIRROR
+
+
+_MIRROR = np.array([[1.0, 1.0, -1.0], [1.0, 1.0, -1.0], [-1.0, -1.0, 1.0]])
+
+
+def stack_abd(Qbar: np.ndarray, thickness: np.ndarray, factors: np.ndarray, *,
+              downward: bool = True) -> np.ndarray:
+    """ABD (n, 6, 6) about their mid-surface of n laminates of plies ``Qbar`` (n, P, 3, 3)
+    [Pa] and ``thickness`` (P,) [m], each ply's stiffness scaled by ``factors`` (n, P). Plies
+    are listed from the +n face (``downward``: covers' top, webs' forward face) or from the
+    -n face (bottom cover). Cover angles are positive from x towards the leading edge (-s);
+    a web's Q̄ is :func:`web_stiffness`'s."""
+    t = thickness
     lo, hi = ply_faces(t, t.sum() / 2 if downward else -t.sum() / 2, downward=downward)
-    m0, m1, m2 = thickness_moments(lo, hi)
-    A, B, D = (m[:, None, None] * Qbar for m in (m0, m1, m2))
-    out = np.concatenate([np.concatenate([A, B], -1), np.concatenate([B, D], -1)], -2)
-    out.setflags(write=False)
-    return out
+    A, B, D = (m[:, None, None] * Qbar for m in thickness_moments(lo, hi))     # (n, P, 3, 3)
+    terms = np.concatenate([np.concatenate([A, B], -1), np.concatenate([B, D], -1)], -2)
+    return np.einsum("np,npij->nij", factors, terms)
