@@ -1,6 +1,7 @@
 """Compare a result dict with its reference: numbers to 1e-9 relative, with an absolute floor
 of 1e-12 of the largest magnitude of the same quantity (the same key path, list indices
-ignored); strings, booleans, nulls and the structure exactly."""
+ignored); the speed of a damping maximum (a margin) to 1e-6 (:data:`LOCATION`); strings,
+booleans, nulls and the structure exactly."""
 from __future__ import annotations
 
 import re
@@ -8,6 +9,12 @@ from typing import Any
 
 RELATIVE = 1e-9
 FLOOR = 1e-12
+LOCATION = 1e-6
+"""Where a smooth maximum lies is fixed only to about √(ε g/g'') (g changes by the square of
+the move): its speed moves by ~1e-8 when the matrices move by round-off (a 1e-18 change of M
+moved a margin's speed 2.6e-8), while its damping stays to 1e-12. Margin speeds are pinned
+to this; their damping to RELATIVE."""
+_LOCATIONS = re.compile(r"(margins\[\]\.speed_m_s|margin_speed_m_s)$")
 _INDEX = re.compile(r"\[\d+\]")
 
 
@@ -35,7 +42,9 @@ def differences(result: Any, reference: Any) -> list[str]:
 def _walk(a: Any, b: Any, path: str, scale: dict[str, float], found: list[str]) -> None:
     number = lambda v: isinstance(v, (int, float)) and not isinstance(v, bool)
     if number(a) and number(b):
-        tol = max(RELATIVE * abs(b), FLOOR * scale.get(_INDEX.sub("[]", path), 0.0))
+        key = _INDEX.sub("[]", path)
+        relative = LOCATION if _LOCATIONS.search(key) else RELATIVE
+        tol = max(relative * abs(b), FLOOR * scale.get(key, 0.0))
         if abs(a - b) > tol:
             found.append(f"{path}: {a!r} != {b!r} (tolerance {tol:.3g})")
     elif isinstance(a, dict) and isinstance(b, dict):

@@ -33,3 +33,15 @@ def test_the_comparison_catches_a_change():
     assert differences({"a": [1.0, 2.0], "b": "x", "c": 0.0}, ref)
     # the floor: round-off on a value that is zero in exact arithmetic
     assert differences({"k": [1e6, 4.6e-15]}, {"k": [1e6, 0.0]}) == []
+
+
+def test_a_margin_speed_is_pinned_to_its_conditioning():
+    """A maximum's speed to 1e-6 (its location is fixed only to √ε), its damping to 1e-9."""
+    ref = {"margins": [{"speed_m_s": 150.0, "least_damping": -0.02}], "points": [
+        {"margin_speed_m_s": 150.0, "flutter_speed_m_s": 200.0}]}
+    moved = {"margins": [{"speed_m_s": 150.0 * (1 + 3e-8), "least_damping": -0.02}], "points": [
+        {"margin_speed_m_s": 150.0 * (1 + 3e-8), "flutter_speed_m_s": 200.0}]}
+    assert differences(moved, ref) == []
+    far = {"margins": [{"speed_m_s": 150.0 * (1 + 3e-6), "least_damping": -0.02}], "points": [
+        {"margin_speed_m_s": 150.0, "flutter_speed_m_s": 200.0 * (1 + 3e-8)}]}
+    assert len(differences(far, ref)) == 2
