@@ -6,7 +6,7 @@ Every function is ``f(x, n)`` on flat arrays: the values at points ``x`` (N,) of
 every element still active and every difference point of it — one batched eigen-solve for the
 flutter solvers. Each element's iterates depend on its own values only, so an element's answer
 is the same in any batch. Newton's steps converge quadratically (up to the differences'
-relative error, 1e-7 or below), so a root to 1e-13 takes 3 or 4 rounds from a bracket of the
+relative error, 1e-7 or below), so a root to 1e-12 takes 2 or 3 rounds from a bracket of the
 V-g grid, where a bracketing method without derivatives takes 10 or more; a step that would
 leave the bracket, or a derivative of the wrong sign, is replaced by bisection.
 """
