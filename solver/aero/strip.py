@@ -49,8 +49,12 @@ class Strips:
         theory.check_strips(self.b, self.a, self.a_c, self.lift_slope, self.sweep)
 
     def local_reduced_frequency(self, k) -> np.ndarray:
-        """k_loc = k (b / b_ref) / cos Λ for wing reduced frequencies ``k`` (nk,) -> (nk, ns)."""
-        return np.asarray(k, dtype=float)[:, None] * (self.b / self.b_ref / np.cos(self.sweep))
+        """k_loc = k (b / b_ref) / cos Λ for wing reduced frequencies ``k`` (any shape) ->
+        (*k.shape, ns); ValueError unless every k is finite and > 0."""
+        k = np.asarray(k, dtype=float)
+        if not np.all(k > 0) or not np.all(np.isfinite(k)):
+            raise ValueError("strip coefficients: reduced frequencies must be finite and > 0")
+        return k[..., None] * (self.b / self.b_ref / np.cos(self.sweep))
 
     @cached_property
     def weights(self) -> np.ndarray:
@@ -60,9 +64,7 @@ class Strips:
 
     def coefficients(self, k) -> np.ndarray:
         """Unsteady coefficients (8, nk, ns) at wing reduced frequencies ``k`` (nk,)."""
-        k_loc = self.local_reduced_frequency(k)
-        if not np.all(k_loc > 0) or not np.all(np.isfinite(k_loc)):
-            raise ValueError("strip coefficients: reduced frequencies must be finite and > 0")
+        k_loc = self.local_reduced_frequency(k)                             # (nk, ns)
         return np.einsum("jts,tks->jks", self.weights, theory.coefficient_basis(k_loc))
 
     def steady_coefficients(self) -> np.ndarray:
@@ -268,9 +270,7 @@ def _unsteady(st: Strips, R: np.ndarray, T: np.ndarray, design: np.ndarray,
     chunks of CHUNK_ENTRIES modal loads."""
     c, p = k.shape
     ns, m = R.shape[1], R.shape[2] // 2
-    if not np.all(k > 0) or not np.all(np.isfinite(k)):
-        raise ValueError("strip coefficients: reduced frequencies must be finite and > 0")
-    ratio = (st.b / st.b_ref / np.cos(st.sweep))[:, None]                # k_loc / k (ns, 1)
+    k_loc = np.moveaxis(st.local_reduced_frequency(k), -1, 1)           # (c, ns, p)
     out = np.empty((c, p, m, m), dtype=complex)
     rows_step = max(1, CHUNK_ENTRIES // (2 * ns * m * p))
     cols_step = p if rows_step > 1 else max(1, CHUNK_ENTRIES // (2 * ns * m))
@@ -279,7 +279,7 @@ def _unsteady(st: Strips, R: np.ndarray, T: np.ndarray, design: np.ndarray,
         for lo_k in range(0, p, cols_step):
             q = slice(lo_k, lo_k + cols_step)
             kk = k[r, q]
-            basis = theory.coefficient_basis(kk[:, None, :] * ratio, axis=2)   # (c, ns, 5, p)
+            basis = theory.coefficient_basis(k_loc[r, :, q], axis=2)           # (c, ns, 5, p)
             Q = _generalized(R[design[r]], T[design[r]], basis)
             out[r, q] = (2.0 * (kk / st.b_ref) ** 2)[..., None, None] * Q
     return out

@@ -8,7 +8,8 @@ flutter solvers. Each element's iterates depend on its own values only, so an el
 is the same in any batch. Newton's steps converge quadratically (up to the differences'
 relative error, 1e-7 or below), so a root to 1e-12 takes 2 or 3 rounds from a bracket of the
 V-g grid, where a bracketing method without derivatives takes 10 or more; a step that would
-leave the bracket, or a derivative of the wrong sign, is replaced by bisection.
+leave the bracket is replaced by bisection (roots) or by sampling the bracket's larger side
+(maxima).
 """
 from __future__ import annotations
 
@@ -51,9 +52,9 @@ def _values(f: Fn, x: np.ndarray, n: np.ndarray) -> np.ndarray:
 
 def cubic_root(x: np.ndarray, f: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The root in (a, b) (c,) of the cubic through the samples ``x``, ``f`` (c, 4) (NaN
-    where a sample is not finite, two coincide or the root leaves the bracket): Newton's method on the
-    cubic from the secant point of (a, b), a starting point for :func:`roots` far closer than
-    the secant's when the samples come from a grid around the bracket."""
+    where a sample is not finite, two coincide or the root leaves the bracket): Newton's
+    method on the cubic from the secant point of (a, b), a starting point for :func:`roots`
+    far closer than the secant's when the samples come from a grid around the bracket."""
     good = (np.all(np.isfinite(f), axis=1) & np.all(np.isfinite(x), axis=1)
             & np.all(np.diff(x, axis=1) != 0, axis=1))
     if not good.any():
@@ -82,11 +83,11 @@ def roots(f: Fn, a: np.ndarray, b: np.ndarray, fa: np.ndarray, fb: np.ndarray,
     """Roots of ``f`` in the brackets a < b (c,) where the values ``fa``, ``fb`` (c,) differ
     in sign (either may be ±inf: a side known only by its sign), to ``xtol`` in x. Starts at
     ``start`` where it is inside the bracket, else at the secant point of the bracket (its
-    middle when a value is infinite); each round
-    evaluates f at x and x + ROOT_STEP; it stops where |f| <= F_NOISE, or takes Newton's
-    step unevaluated where the error after it (from f''/f' of the last two slopes) is below
-    ``xtol`` or the step below 0.1 √xtol. ``ok`` False where f turned non-finite, the bracket closed
-    on a jump of f instead of a root, or the rounds ran out with |f| above ROOT_NOISE."""
+    middle when a value is infinite); each round evaluates f at x and x + ROOT_STEP. It
+    stops where |f| <= F_NOISE, or takes Newton's step unevaluated where the error after it
+    (from f''/f' of the last two slopes) is below ``xtol`` or the step below 0.1 √xtol.
+    ``ok`` False where f turned non-finite, the bracket closed on a jump of f instead of a
+    root, or the rounds ran out with |f| above ROOT_NOISE."""
     a, b = a.astype(float).copy(), b.astype(float).copy()
     fa = fa.astype(float).copy()
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -125,15 +126,14 @@ def roots(f: Fn, a: np.ndarray, b: np.ndarray, fa: np.ndarray, fb: np.ndarray,
             curv = np.abs((slope - slope_prev[active]) / (xa - x_prev[active]) / (2 * slope))
             after = curv * np.abs(step) * (np.abs(step) + ROOT_STEP)
         x_prev[active], slope_prev[active] = xa, slope
-        nxt = np.clip(xa + step, lo, hi)
         inside = np.isfinite(step) & (xa + step > lo) & (xa + step < hi)
         small = np.abs(f0) <= F_NOISE                           # f at its round-off
         last = small | inside & ~across & ((np.abs(step) <= 0.1 * np.sqrt(xtol))
                                            | (np.isfinite(after) & (after <= xtol)))
         closed = ~last & (hi - lo <= xtol)
         ok[active] = ~bad & (last | closed & (np.abs(f0) <= ROOT_JUMP))
-        x[active] = np.where(small | bad | closed, xa,
-                             np.where(inside | last, nxt, 0.5 * (lo + hi)))
+        x[active] = np.where(small | bad | closed, xa,                 # (last: inside)
+                             np.where(inside, xa + step, 0.5 * (lo + hi)))
         active = active[~(last | closed | bad)]
     # rounds run out with f at the level of its round-off: a root all the same
     ok[active] = np.abs(fx[active]) <= ROOT_NOISE
@@ -189,9 +189,9 @@ def maxima(f: Fn, x1: np.ndarray, x2: np.ndarray, x3: np.ndarray, xtol: float,
         lo, hi, xb, fb = a[active], b[active], best[active], f_best[active]
         better = ft > fb
         end = np.where(better, xb, xt)                   # the point that becomes an end
-        lo = np.where(end < np.where(better, xt, xb), np.maximum(lo, end), lo)
-        hi = np.where(end > np.where(better, xt, xb), np.minimum(hi, end), hi)
         xb, fb = np.where(better, xt, xb), np.where(better, ft, fb)
+        lo = np.where(end < xb, np.maximum(lo, end), lo)
+        hi = np.where(end > xb, np.minimum(hi, end), hi)
         with np.errstate(invalid="ignore", divide="ignore"):
             step = -d1f / d2f
         newton = (d2f < 0) & np.isfinite(step) & (xa + step > lo) & (xa + step < hi)
