@@ -214,14 +214,12 @@ class ModalStrips:
     def __call__(self, k) -> np.ndarray:
         """Q(k) (nk, m, m) per unit dynamic pressure at wing reduced frequencies ``k`` (nk,)."""
         k = np.atleast_1d(np.asarray(k, dtype=float))
-        m = self.rows.shape[2]
+        alone = np.zeros(1, dtype=int)
         if self._groups is not None:
-            scale = 2.0 * (k / self.strips.b_ref) ** 2
             reps, P = self._groups
-            c = np.moveaxis(reps.coefficients(k), 0, -1).reshape(len(k), -1)   # (nk, G 8)
-            return scale[:, None, None] * (c.real @ P + 1j * (c.imag @ P)).reshape(-1, m, m)
+            return _grouped(reps, P[None], alone, k[None])[0]
         R, T = self.basis_blocks()
-        return _unsteady(self.strips, R[None], T[None], np.zeros(1, dtype=int), k[None])[0]
+        return _unsteady(self.strips, R[None], T[None], alone, k[None])[0]
 
     @classmethod
     def stacked(cls, forces: list[ModalStrips]):
@@ -233,20 +231,11 @@ class ModalStrips:
         st = forces[0].strips
         if any(f.strips is not st or f.rows.shape != forces[0].rows.shape for f in forces):
             return None
-        _, ns, m = forces[0].rows.shape
         groups = [f._groups for f in forces if f._groups is not None]
         if len(groups) == len(forces):
             reps = groups[0][0]                         # the groups are the strips': shared
             P = np.stack([g[1] for g in groups])                          # (d, G 8, m m)
-
-            def grouped(design: np.ndarray, k: np.ndarray) -> np.ndarray:
-                c, p = k.shape
-                coeff = np.moveaxis(reps.coefficients(k.ravel()), 0, -1).reshape(c, p, -1)
-                Pd = P[design]
-                Q = np.matmul(coeff.real, Pd) + 1j * np.matmul(coeff.imag, Pd)
-                return (2.0 * (k / st.b_ref) ** 2)[..., None, None] * Q.reshape(c, p, m, m)
-
-            return grouped
+            return lambda design, k: _grouped(reps, P, design, k)
         blocks = [f.basis_blocks() for f in forces]
         R = np.stack([b[0] for b in blocks])                               # (d, ns, 2m, 5)
         T = np.stack([b[1] for b in blocks])                               # (d, m, 2 ns)
@@ -261,6 +250,18 @@ class ModalStrips:
         R, T = self.blocks()
         coeff = self.strips.steady_coefficients().T[None, :, :, None]      # (1, ns, 8, 1)
         return 2.0 * _generalized(R[None], T[None], coeff)[0, 0]
+
+
+def _grouped(reps: Strips, P: np.ndarray, design: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """Q (c, p, m, m) of the modal bases ``design`` (c,) whose strips fall in the groups of
+    ``reps`` (one strip each), from their products P (d, G 8, m m), at their wing reduced
+    frequencies ``k`` (c, p): Σ_gj c_j(k)_g P_gj, one small product."""
+    c, p = k.shape
+    m = math.isqrt(P.shape[-1])
+    coeff = np.moveaxis(reps.coefficients(k.ravel()), 0, -1).reshape(c, p, -1)   # (c, p, G 8)
+    Pd = P[design]
+    Q = np.matmul(coeff.real, Pd) + 1j * np.matmul(coeff.imag, Pd)
+    return (2.0 * (k / reps.b_ref) ** 2)[..., None, None] * Q.reshape(c, p, m, m)
 
 
 def _unsteady(st: Strips, R: np.ndarray, T: np.ndarray, design: np.ndarray,
