@@ -295,16 +295,11 @@ def _no_stiffness_note(wing: Wing) -> Note:
                              "divergence or flutter speed")
 
 
-def _recovers(r: fl.Crossing, c: fl.Crossing) -> bool:
-    """Whether crossing ``r`` is the critical onset ``c``'s branch returning stable."""
-    return not r.onset and not r.set_aside and r.branch == c.branch and r.speed_m_s > c.speed_m_s
-
-
 def _flutter_point(modes: Modes, sol: fl.FlutterSolution, method: str) -> Flutter | None:
     c = sol.critical
     if c is None:
         return None
-    hump = any(_recovers(r, c) for r in sol.crossings)
+    hump = sol.recovery is not None
     q = modes.shapes @ c.vector
     q = q / q[np.argmax(np.abs(q))]
     return Flutter(c.speed_m_s, c.frequency_rad_s, c.reduced_frequency, c.branch + 1, method, hump, q)
@@ -315,9 +310,8 @@ def _hump_note(sol: fl.FlutterSolution, flutter: Flutter, modes: Modes,
                options: AnalysisOptions) -> Note:
     """How far a hump mode's branch goes unstable: its refined peak damping between onset and
     recovery."""
-    c = sol.critical
-    assert c is not None
-    end = min((r for r in sol.crossings if _recovers(r, c)), key=lambda r: r.speed_m_s)
+    c, end = sol.critical, sol.recovery
+    assert c is not None and end is not None
     peak = mg.hump_peak(options.method, modes.frequencies_rad_s, forces, density, b_ref,
                         options.structural_damping, sol, c, end)
     return Note("flutter", f"flutter: mode {flutter.mode} is a hump mode, unstable from "

@@ -147,13 +147,32 @@ class FlutterSolution:
     @property
     def critical(self) -> Crossing | None:
         """The lowest-speed onset that is flutter (not set aside), or None."""
-        onsets = [c for c in self.crossings if c.onset and not c.set_aside]
-        return onsets[0] if onsets else None
+        return critical_onset(self.crossings)
+
+    @property
+    def recovery(self) -> Crossing | None:
+        """Where the critical onset's branch returns stable (a hump's end), or None."""
+        c = self.critical
+        return None if c is None else recovery(self.crossings, c)
 
     @property
     def set_aside(self) -> tuple[Crossing, ...]:
         """The onsets set aside as numerically meaningless, by speed."""
         return tuple(c for c in self.crossings if c.onset and c.set_aside)
+
+
+def critical_onset(crossings: Sequence[Crossing]) -> Crossing | None:
+    """The lowest-speed onset of ``crossings`` that is flutter (not set aside), or None."""
+    return min((c for c in crossings if c.onset and not c.set_aside),
+               key=lambda c: c.speed_m_s, default=None)
+
+
+def recovery(crossings: Sequence[Crossing], onset: Crossing) -> Crossing | None:
+    """The first of ``crossings`` above ``onset`` where its branch returns stable (not set
+    aside): the end of a hump, or None."""
+    return min((r for r in crossings if not r.onset and not r.set_aside
+                and r.branch == onset.branch and r.speed_m_s > onset.speed_m_s),
+               key=lambda r: r.speed_m_s, default=None)
 
 
 def unstable_rise(excess: np.ndarray, start: int, step: int) -> float:
@@ -534,14 +553,12 @@ def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[
     hump = np.full((nd, 3), [-1.0, np.inf, -np.inf])          # branch, k from, k to
     for n in range(nd):
         crossings[n].sort(key=lambda c: c.speed_m_s)
-        onsets = [c for c in crossings[n] if c.onset and not c.set_aside]
-        if onsets:
-            first = onsets[0]
+        first = critical_onset(crossings[n])
+        if first is not None:
             limit[n] = first.speed_m_s
-            ends = [c.reduced_frequency for c in crossings[n] if c.branch == first.branch
-                    and not c.onset and c.speed_m_s > first.speed_m_s]
-            if ends:
-                hump[n] = first.branch, ends[0], first.reduced_frequency
+            end = recovery(crossings[n], first)
+            if end is not None:
+                hump[n] = first.branch, end.reduced_frequency, first.reduced_frequency
     k2 = np.exp(maxima.x2)
     h = hump[maxima.design]
     with np.errstate(invalid="ignore"):
