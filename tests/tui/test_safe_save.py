@@ -192,7 +192,8 @@ def test_a_symlinked_file_names_the_backup_next_to_its_target(tmp_path):
     real.write_text(find_sample("box_beam_ud").read_text())
     link = tmp_path / "link.toml"
     link.symlink_to(real)
-    res = CliRunner().invoke(app, ["rotate", str(link), "--by", "5"])
+    # wide enough that the path (long under a test runner's worker folders) is not wrapped
+    res = CliRunner().invoke(app, ["rotate", str(link), "--by", "5"], env={"COLUMNS": "1000"})
     assert res.exit_code == 0, res.output
     assert f"(previous version: {tmp_path / 'real.toml.bak'})" in " ".join(res.stdout.split())
     assert (tmp_path / "real.toml.bak").exists() and not (tmp_path / "link.toml.bak").exists()
