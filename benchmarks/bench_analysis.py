@@ -5,7 +5,8 @@ Reports, median of repeated runs, one BLAS thread (as the CLI runs):
   modes, divergence, V-g with its crossings, peaks and margins);
 - the bare batched eigen-solve of the V-g problem as it was before the grid was coarsened
   (200 reduced frequencies on the wing's modal basis, aerodynamic matrices precomputed) and
-  the analysis over it (the issue-15 goal for Goland: at most 1.5x);
+  the analysis over it (the issue-15 goal for Goland: at most 1.5x), the two timed in turn
+  and the ratio the median of each pair's;
 - the V-g solve over the time of the bare batched eigenvalue solves of its own grid;
 - the refinement of every branch's least-stable point (solver.stability.margins) after a
   V-g and after a p-k solve, against the solve itself.
@@ -26,6 +27,23 @@ from solver import Stages, analyze, limit_blas_threads, load_wing
 from solver.stability import flutter as fl
 from solver.stability import margins as mg
 from wingviz.samples import find_sample
+
+
+def interleaved_ms(fns, repeat=60):
+    """Median milliseconds of each of ``fns``, timed in turn within each of ``repeat`` rounds,
+    and the median of each round's ratio of the first to the second: on a host whose speed
+    drifts from second to second (a shared machine) the ratio of neighbouring calls holds
+    where two medians taken a minute apart do not."""
+    for fn in fns:
+        fn()
+    times = [[] for _ in fns]
+    for _ in range(repeat):
+        for fn, t in zip(fns, times):
+            t0 = time.perf_counter()
+            fn()
+            t.append(time.perf_counter() - t0)
+    ratio = statistics.median(a / b for a, b in zip(times[0], times[1]))
+    return [1e3 * statistics.median(t) for t in times], ratio
 
 
 def median_ms(fn, repeat=30):
@@ -59,7 +77,6 @@ def main() -> None:
         base = json.loads(out.strip().splitlines()[-1])
     for name in NAMES:
         wing = load_wing(find_sample(name))
-        total = median_ms(lambda: analyze(wing))
         stages = Stages()
         modes, Q = stages.modes(wing), stages.forces(wing)
         b_ref, rho = stages.operator(wing).b_ref, wing.flow.density
@@ -73,10 +90,12 @@ def main() -> None:
         t_eig = median_ms(lambda: np.linalg.eig(D))
         k200 = fl.reduced_frequency_grid(omega, b_ref, vmax, count=200)
         D200 = (np.eye(len(omega)) + aero(k200)) / (omega**2)[:, None]
-        t_eig200 = median_ms(lambda: np.linalg.eig(D200))
+        (total, t_eig200), ratio = interleaved_ms([lambda: analyze(wing),
+                                                   lambda: np.linalg.eig(D200)])
         was = f" (baseline {base[name]:6.1f} ms)" if name in base else ""
         print(f"{name:20s} analyze {total:6.1f} ms{was} | bare batched eig over 200 k x "
-              f"{len(omega)} modes {t_eig200:5.2f} ms: analyze / eig200 = {total / t_eig200:4.2f}")
+              f"{len(omega)} modes {t_eig200:5.2f} ms: analyze / eig200 = {ratio:4.2f} "
+              f"(median of interleaved pairs)")
         t_aero = median_ms(lambda: aero(k))
         vg, pk = fl.vg(omega, Q, rho, b_ref, v_max=vmax), fl.pk(omega, Q, rho, b_ref, v_max=vmax)
         lim_vg, lim_pk = (vmax if s.critical is None else s.critical.speed_m_s for s in (vg, pk))
