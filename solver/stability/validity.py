@@ -38,6 +38,20 @@ def outside_theory(mach: float) -> bool:
     return mach > SONIC_MACH
 
 
+def off_design_mach(mach: float, aero_mach: float) -> bool:
+    """Whether a subsonic speed of Mach ``mach`` lies more than :data:`INCOMPRESSIBLE_MACH`
+    from the Mach number ``aero_mach`` its aerodynamics were computed at: its compressibility
+    is not in the answer."""
+    return abs(mach - aero_mach) > INCOMPRESSIBLE_MACH
+
+
+def aero_text(model: str, aero_mach: float) -> str:
+    """What aerodynamics a speed rests on, e.g. "incompressible strip theory"."""
+    if model == "strip" and aero_mach == 0:
+        return "incompressible strip theory"
+    return f"{'strip theory' if model == 'strip' else model} at Mach {aero_mach:g}"
+
+
 def atmosphere_text(flow: Flow) -> str:
     """Which atmosphere the Mach numbers refer to, e.g. "ISA sea level"."""
     return "ISA sea level" if not flow.altitude else f"ISA {flow.altitude:g} m"
@@ -52,13 +66,12 @@ def speed_note(what: str, speed_m_s: float, flow: Flow, model: str = "strip") ->
     aerodynamics (``model``: "strip", "dlm", ...) were computed at ``flow.mach``; None when
     the speed's Mach number is within :data:`INCOMPRESSIBLE_MACH` of it."""
     mach = speed_m_s / speed_of_sound(flow)
-    if abs(mach - flow.mach) <= INCOMPRESSIBLE_MACH and not outside_theory(mach):
+    if not off_design_mach(mach, flow.mach) and not outside_theory(mach):
         return None
     head = f"validity: {what} = {speed_m_s:.4g} m/s is Mach {mach:.2f} ({atmosphere_text(flow)})"
     if outside_theory(mach):
         return f"{head}: supersonic, {OUTSIDE}; no prediction for the wing"
-    at = ("incompressible strip theory" if model == "strip" and flow.mach == 0
-          else f"{'strip theory' if model == 'strip' else model} at Mach {flow.mach:g}")
+    at = aero_text(model, flow.mach)
     change = _prandtl_glauert(mach) / _prandtl_glauert(flow.mach)
     more = "raise" if change > 1 else "lower"
     return (f"{head}, but the aerodynamics are {at}: compressibility at Mach {mach:.2f} would "

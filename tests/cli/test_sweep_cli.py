@@ -85,6 +85,29 @@ def test_table_csv_and_plot(tmp_path):
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
 
 
+def test_speeds_off_their_aerodynamics_mach_are_flagged_as_analyze_notes_them(tmp_path):
+    """The default wing flutters near Mach 0.55 and diverges near 0.35 on incompressible strip
+    theory: the sweep says so under its table, as `analyze` does in its validity notes (the
+    same rule); with [flow] mach = 0.45 both lie within 0.3 of it and neither is flagged."""
+    from wingviz.samples import find_sample
+
+    args = ("--rotate-plies", "0:180:90")
+    out = " ".join(_run("builtup_fsw", *args).stdout.split())
+    for label in ("V_d", "V_f"):
+        assert (f"note: {label} at a Mach number more than 0.3 from its aerodynamics' "
+                "(incompressible strip theory): compressibility left out, at 0–180") in out
+    text = find_sample("builtup_fsw").read_text()
+    wing = tmp_path / "m045.toml"
+    wing.write_text(text.replace("density = 1.225 ", "density = 1.225\nmach = 0.45 ", 1))
+    assert "\nmach = 0.45" in wing.read_text()
+    res = _run(str(wing), *args)
+    assert res.exit_code == 0, res.output
+    points = _json(str(wing), *args)
+    assert all(abs(p["divergence_mach"] - 0.45) <= 0.3 and abs(p["flutter_mach"] - 0.45) <= 0.3
+               for p in points)
+    assert "Mach number more than" not in res.stdout
+
+
 def test_missing_speeds_are_none_in_the_csv(tmp_path):
     table = tmp_path / "s.csv"
     assert _run("box_beam_ud", "--sweep-angle", "0:45:45", "--csv", str(table)).exit_code == 0

@@ -47,11 +47,20 @@ def _sweep_range(text: str, option: str) -> list[float]:
     return values
 
 
-def _sweep_flags(result) -> list[str]:
+def _sweep_flags(result, aero_model: str, aero_mach: float) -> list[str]:
     """Lines under the sweep table naming the points to read with care: where the critical
-    branch switched, near-neutral branches, hump flutter modes, speeds outside the theory."""
+    branch switched, near-neutral branches, hump flutter modes, speeds outside the theory and
+    speeds at a Mach number the aerodynamics (``aero_model`` at ``aero_mach``) do not hold at
+    (the analysis's validity rule, :func:`~solver.stability.validity.off_design_mach`)."""
     from solver.stability.margins import NEAR_NEUTRAL
-    from solver.stability.validity import OUTSIDE, SONIC_MACH, outside_theory
+    from solver.stability.validity import (
+        INCOMPRESSIBLE_MACH,
+        OUTSIDE,
+        SONIC_MACH,
+        aero_text,
+        off_design_mach,
+        outside_theory,
+    )
 
     pts = result.points
     index = {id(p): i for i, p in enumerate(pts)}
@@ -85,6 +94,12 @@ def _sweep_flags(result) -> list[str]:
         beyond = [p for p in pts if (m := p.mach(getattr(p, key))) is not None and outside_theory(m)]
         if beyond:
             lines.append(f"{label} {OUTSIDE} (above Mach {SONIC_MACH:g}) at {where(beyond)}")
+        off = [p for p in pts if (m := p.mach(getattr(p, key))) is not None
+               and not outside_theory(m) and off_design_mach(m, aero_mach)]
+        if off:
+            lines.append(f"{label} at a Mach number more than {INCOMPRESSIBLE_MACH:g} from its "
+                         f"aerodynamics' ({aero_text(aero_model, aero_mach)}): compressibility "
+                         f"left out, at {where(off)}")
     return lines
 
 
@@ -231,7 +246,8 @@ def sweep(
         from rich.console import Group
 
         return Group(_sweep_table(result), *[Text(f"note: {plain(line)}", style="yellow")
-                                             for line in _sweep_flags(result)])
+                                             for line in _sweep_flags(
+                                                 result, model.aero.model, model.flow.mach)])
 
     report(csv_path=csv_path, write_csv=lambda f: _sweep_csv(result, f), plot=plot, draw=draw,
            as_json=as_json, document=lambda: study_json(result), table=table)
