@@ -38,11 +38,17 @@ def outside_theory(mach: float) -> bool:
     return mach > SONIC_MACH
 
 
-def off_design_mach(mach: float, aero_mach: float) -> bool:
-    """Whether a subsonic speed of Mach ``mach`` lies more than :data:`INCOMPRESSIBLE_MACH`
-    from the Mach number ``aero_mach`` its aerodynamics were computed at: its compressibility
-    is not in the answer."""
-    return abs(mach - aero_mach) > INCOMPRESSIBLE_MACH
+OFF_DESIGN = "off-design"
+""":func:`mach_verdict` of a subsonic speed whose compressibility is not in the answer."""
+
+
+def mach_verdict(mach: float, aero_mach: float) -> str:
+    """How a speed of Mach ``mach`` stands to aerodynamics computed at Mach ``aero_mach``:
+    :data:`OUTSIDE` above :data:`SONIC_MACH`, :data:`OFF_DESIGN` more than
+    :data:`INCOMPRESSIBLE_MACH` from ``aero_mach``, else "" (it holds)."""
+    if outside_theory(mach):
+        return OUTSIDE
+    return OFF_DESIGN if abs(mach - aero_mach) > INCOMPRESSIBLE_MACH else ""
 
 
 def aero_text(model: str, aero_mach: float) -> str:
@@ -66,10 +72,11 @@ def speed_note(what: str, speed_m_s: float, flow: Flow, model: str = "strip") ->
     aerodynamics (``model``: "strip", "dlm", ...) were computed at ``flow.mach``; None when
     the speed's Mach number is within :data:`INCOMPRESSIBLE_MACH` of it."""
     mach = speed_m_s / speed_of_sound(flow)
-    if not off_design_mach(mach, flow.mach) and not outside_theory(mach):
+    verdict = mach_verdict(mach, flow.mach)
+    if not verdict:
         return None
     head = f"validity: {what} = {speed_m_s:.4g} m/s is Mach {mach:.2f} ({atmosphere_text(flow)})"
-    if outside_theory(mach):
+    if verdict == OUTSIDE:
         return f"{head}: supersonic, {OUTSIDE}; no prediction for the wing"
     at = aero_text(model, flow.mach)
     change = _prandtl_glauert(mach) / _prandtl_glauert(flow.mach)

@@ -56,6 +56,11 @@ def test_table_csv_and_plot(tmp_path):
     assert res.exit_code == 0, res.stderr
     for text in ("8 samples", "thickness σ 0.02", "mean ± s.e.", "95% quantile", "P(V < 245)"):
         assert text in res.stdout
+    out_text = " ".join(res.stdout.split())     # the box flies near Mach 0.7 on incompressible aero
+    for label in ("V_d", "V_f"):
+        assert (f"note: {label} at a Mach number more than 0.3 from its aerodynamics' "
+                "(incompressible strip theory): compressibility left out (wingviz analyze says "
+                "how much), for the nominal wing and 8 of 8 samples") in out_text
     rows = list(csv.DictReader(out.open(encoding="utf-8")))
     assert len(rows) == 8 and rows[0]["sample"] == "1" and float(rows[0]["flutter_speed_m_s"]) > 0
     assert plot.stat().st_size > 10_000

@@ -95,7 +95,8 @@ def test_speeds_off_their_aerodynamics_mach_are_flagged_as_analyze_notes_them(tm
     out = " ".join(_run("builtup_fsw", *args).stdout.split())
     for label in ("V_d", "V_f"):
         assert (f"note: {label} at a Mach number more than 0.3 from its aerodynamics' "
-                "(incompressible strip theory): compressibility left out, at 0–180") in out
+                "(incompressible strip theory): compressibility left out (wingviz analyze says how "
+                "much), at 0–180") in out
     text = find_sample("builtup_fsw").read_text()
     wing = tmp_path / "m045.toml"
     wing.write_text(text.replace("density = 1.225 ", "density = 1.225\nmach = 0.45 ", 1))

@@ -50,6 +50,11 @@ def test_table_csv_and_plot(tmp_path):
                "--plot", str(plot), "--workers", "1")
     assert res.exit_code == 0, res.stderr
     assert "damage tolerance" in res.stdout and "3 of 40 sites" in res.stdout
+    out_text = " ".join(res.stdout.split())     # the box flies near Mach 0.7 on incompressible aero
+    for label in ("V_d", "V_f"):
+        assert (f"note: {label} at a Mach number more than 0.3 from its aerodynamics' "
+                "(incompressible strip theory): compressibility left out (wingviz analyze says "
+                "how much), for the intact wing and 40 of 40 sites") in out_text
     lines = [line.split() for line in res.stdout.splitlines()]
     first = next(line for line in lines if line[:1] == ["1"])
     assert first[1:4] == ["1", "top", "1"]            # root, outermost ply first

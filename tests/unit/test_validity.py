@@ -51,6 +51,18 @@ def test_speed_notes_by_mach(mach, flow_mach, model, expected):
         assert note == f"validity: V_f = {mach * A0:.4g} m/s is Mach {mach:.2f} (ISA sea level){sep}{expected}"
 
 
+@pytest.mark.parametrize("mach, aero_mach, verdict", [
+    (0.3, 0.0, ""), (0.31, 0.0, validity.OFF_DESIGN), (0.75, 0.5, ""), (0.1, 0.5, validity.OFF_DESIGN),
+    (1.2, 0.0, validity.OUTSIDE), (1.2, 0.95, validity.OUTSIDE),
+])
+def test_the_mach_verdict_is_the_speed_notes_rule(mach, aero_mach, verdict):
+    """One rule for the analysis's notes and the studies' note lines: a note exactly where
+    the verdict is not empty."""
+    assert validity.mach_verdict(mach, aero_mach) == verdict
+    note = validity.speed_note("V_f", mach * A0, Flow(mach=aero_mach))
+    assert (note is not None) == bool(verdict)
+
+
 def test_speed_text():
     assert speed_text(231.41, A0) == "231.4 m/s (Mach 0.68)"
     assert mach_text(2.6) == "Mach 2.60, outside the theory"

@@ -147,6 +147,47 @@ def refuse(message: str) -> NoReturn:
     raise SystemExit(2)
 
 
+def with_notes(table, lines):
+    """``table`` (a rich renderable) with ``lines`` beneath it as yellow ``note:`` lines
+    (terminal-safe)."""
+    from rich.console import Group
+    from rich.text import Text
+
+    from wingviz.text import plain
+
+    return Group(table, *[Text(f"note: {plain(line)}", style="yellow") for line in lines])
+
+
+def mach_lines(points, where, aero_model: str, aero_mach: float) -> list[str]:
+    """For V_d and V_f of a study's ``points`` (StudyPoints), the analysis's validity rule
+    (:func:`solver.stability.validity.mach_verdict`): the points whose speed is outside the
+    theory, and those whose speed lies too far in Mach from the aerodynamics (``aero_model``
+    computed at ``aero_mach``) for their compressibility, each line ending in
+    ``where(those points)``."""
+    from solver.stability.validity import (
+        INCOMPRESSIBLE_MACH,
+        OFF_DESIGN,
+        OUTSIDE,
+        SONIC_MACH,
+        aero_text,
+        mach_verdict,
+    )
+
+    lines = []
+    for label, key in (("V_d", "divergence_speed_m_s"), ("V_f", "flutter_speed_m_s")):
+        verdicts = [(p, "" if (m := p.mach(getattr(p, key))) is None else mach_verdict(m, aero_mach))
+                    for p in points]
+        beyond = [p for p, v in verdicts if v == OUTSIDE]
+        off = [p for p, v in verdicts if v == OFF_DESIGN]
+        if beyond:
+            lines.append(f"{label} {OUTSIDE} (above Mach {SONIC_MACH:g}) {where(beyond)}")
+        if off:
+            lines.append(f"{label} at a Mach number more than {INCOMPRESSIBLE_MACH:g} from its "
+                         f"aerodynamics' ({aero_text(aero_model, aero_mach)}): compressibility "
+                         f"left out (wingviz analyze says how much), {where(off)}")
+    return lines
+
+
 def say(message: str, err: bool = False) -> None:
     """One status line (paths and names in it made terminal-safe)."""
     from wingviz.text import plain

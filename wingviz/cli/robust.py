@@ -11,6 +11,7 @@ from wingviz.cli.common import (
     SCHEDULER_OPTION,
     command,
     load_wing,
+    mach_lines,
     open_checkpoint,
     plot_path,
     refuse,
@@ -18,6 +19,7 @@ from wingviz.cli.common import (
     study_checkpoint,
     study_executor,
     wing_path,
+    with_notes,
     workers_option,
 )
 from wingviz.cli.running import csv_folder, report, report_failures, run_with_progress, study_csv
@@ -89,6 +91,18 @@ def robust_table(r, below: tuple[float, ...] = ()):
                  + f"beyond: no speed below {r.top_m_s:g} m/s · s.e.: standard error of the mean "
                  "(std/√N)")
     return t
+
+
+def _mach_notes(r, wing) -> list[str]:
+    """The Mach numbers the nominal wing's and the samples' speeds rest on
+    (:func:`~wingviz.cli.common.mach_lines`)."""
+    def where(those) -> str:
+        samples = [p for p in those if p is not r.nominal]
+        parts = (["the nominal wing"] if len(samples) < len(those) else []) + (
+            [f"{len(samples)} of {len(r.analysed)} samples"] if samples else [])
+        return "for " + " and ".join(parts)
+
+    return mach_lines([r.nominal, *r.analysed], where, wing.aero.model, wing.flow.mach)
 
 
 def _write_csv(r, path: str) -> None:
@@ -164,5 +178,6 @@ def robust(
 
     report(csv_path=csv_path, write_csv=lambda f: _write_csv(r, f), plot=plot,
            draw=lambda f: robust_plot(r, f, speeds), as_json=as_json,
-           document=lambda: robust_json(r, below=speeds), table=lambda: robust_table(r, speeds))
+           document=lambda: robust_json(r, below=speeds),
+           table=lambda: with_notes(robust_table(r, speeds), _mach_notes(r, model)))
     report_failures(len(r.failed), samples, "samples", as_json)

@@ -12,12 +12,14 @@ from wingviz.cli.common import (
     command,
     int_list,
     load_wing,
+    mach_lines,
     open_checkpoint,
     plot_path,
     refuse,
     study_checkpoint,
     study_executor,
     wing_path,
+    with_notes,
     workers_option,
 )
 from wingviz.cli.running import csv_folder, report, report_failures, run_with_progress, study_csv
@@ -51,16 +53,8 @@ def _sweep_flags(result, aero_model: str, aero_mach: float) -> list[str]:
     """Lines under the sweep table naming the points to read with care: where the critical
     branch switched, near-neutral branches, hump flutter modes, speeds outside the theory and
     speeds at a Mach number the aerodynamics (``aero_model`` at ``aero_mach``) do not hold at
-    (the analysis's validity rule, :func:`~solver.stability.validity.off_design_mach`)."""
+    (:func:`~wingviz.cli.common.mach_lines`)."""
     from solver.stability.margins import NEAR_NEUTRAL
-    from solver.stability.validity import (
-        INCOMPRESSIBLE_MACH,
-        OUTSIDE,
-        SONIC_MACH,
-        aero_text,
-        off_design_mach,
-        outside_theory,
-    )
 
     pts = result.points
     index = {id(p): i for i, p in enumerate(pts)}
@@ -90,17 +84,7 @@ def _sweep_flags(result, aero_model: str, aero_mach: float) -> list[str]:
     humps = [p for p in pts if p.flutter_hump]
     if humps:
         lines.append(f"hump flutter mode (it turns stable again) at {where(humps)}")
-    for label, key in (("V_d", "divergence_speed_m_s"), ("V_f", "flutter_speed_m_s")):
-        beyond = [p for p in pts if (m := p.mach(getattr(p, key))) is not None and outside_theory(m)]
-        if beyond:
-            lines.append(f"{label} {OUTSIDE} (above Mach {SONIC_MACH:g}) at {where(beyond)}")
-        off = [p for p in pts if (m := p.mach(getattr(p, key))) is not None
-               and not outside_theory(m) and off_design_mach(m, aero_mach)]
-        if off:
-            lines.append(f"{label} at a Mach number more than {INCOMPRESSIBLE_MACH:g} from its "
-                         f"aerodynamics' ({aero_text(aero_model, aero_mach)}): compressibility "
-                         f"left out, at {where(off)}")
-    return lines
+    return lines + mach_lines(pts, lambda those: f"at {where(those)}", aero_model, aero_mach)
 
 
 def _sweep_table(result):
@@ -183,8 +167,6 @@ def sweep(
     Exit code 1 when the analysis of a point failed (the other points are all reported)."""
     import math
 
-    from rich.text import Text
-
     from solver import (
         DamageLevel,
         DamageSite,
@@ -194,7 +176,7 @@ def sweep(
     )
     from solver.studies.checkpoint import run_recorded
     from solver.studies.study import Study, check_study
-    from wingviz.text import markup, plain
+    from wingviz.text import markup
 
     chosen = [o for o, v in (("--rotate-plies", rotate_plies), ("--damage", damage_site),
                              ("--sweep-angle", sweep_angle)) if v is not None]
@@ -243,11 +225,8 @@ def sweep(
         sweep_plot(dataclasses.replace(result, points=good) if good else result, plot_file)
 
     def table():
-        from rich.console import Group
-
-        return Group(_sweep_table(result), *[Text(f"note: {plain(line)}", style="yellow")
-                                             for line in _sweep_flags(
-                                                 result, model.aero.model, model.flow.mach)])
+        return with_notes(_sweep_table(result),
+                          _sweep_flags(result, model.aero.model, model.flow.mach))
 
     report(csv_path=csv_path, write_csv=lambda f: _sweep_csv(result, f), plot=plot, draw=draw,
            as_json=as_json, document=lambda: study_json(result), table=table)

@@ -13,12 +13,14 @@ from wingviz.cli.common import (
     command,
     int_list,
     load_wing,
+    mach_lines,
     open_checkpoint,
     plot_path,
     refuse,
     study_checkpoint,
     study_executor,
     wing_path,
+    with_notes,
     workers_option,
 )
 from wingviz.cli.running import csv_folder, report, report_failures, run_with_progress, study_csv
@@ -67,6 +69,20 @@ def tolerance_table(m, count: int | None = None):
                  f"loss: of min(V_d, V_f) against intact, none in range counted as "
                  f"{m.top_m_s:g} m/s · margin: of the branch closest to instability below V_f")
     return t
+
+
+def _mach_notes(m, wing) -> list[str]:
+    """The Mach numbers the intact wing's and the damaged sites' speeds rest on
+    (:func:`~wingviz.cli.common.mach_lines`)."""
+    ranked = [s.point for s in m.ranked()]
+
+    def where(those) -> str:
+        sites = [p for p in those if p is not m.intact]
+        parts = (["the intact wing"] if len(sites) < len(those) else []) + (
+            [f"{len(sites)} of {len(ranked)} sites"] if sites else [])
+        return "for " + " and ".join(parts)
+
+    return mach_lines([m.intact, *ranked], where, wing.aero.model, wing.flow.mach)
 
 
 def _write_csv(m, path: str) -> None:
@@ -157,5 +173,6 @@ def tolerance(
 
     report(csv_path=csv_path, write_csv=lambda f: _write_csv(m, f), plot=plot,
            draw=lambda f: tolerance_plot(m, f), as_json=as_json,
-           document=lambda: tolerance_json(m), table=lambda: tolerance_table(m, top))
+           document=lambda: tolerance_json(m),
+           table=lambda: with_notes(tolerance_table(m, top), _mach_notes(m, model)))
     report_failures(len(m.failed), len(m.sites), "sites", as_json)
