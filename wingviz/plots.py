@@ -20,7 +20,7 @@ from matplotlib.ticker import MaxNLocator
 
 from solver import Analysis, StudyResult, Wing
 from solver.stability.margins import NEAR_NEUTRAL, near_neutral
-from solver.stability.validity import INCOMPRESSIBLE_MACH, OUTSIDE, SONIC_MACH
+from solver.stability.validity import INCOMPRESSIBLE_MACH, OUTSIDE, SONIC_MACH, aero_text
 from wingviz.text import format_int_list, mach_text, plot_text
 
 DPI = 120
@@ -67,10 +67,12 @@ def _footnote(fig: Figure, notes) -> None:
 
 # ----------------------------------------------------------------------------- Mach
 
-def _mach_scale(ax, speed_of_sound: float, top: float, axis: str) -> None:
+def _mach_scale(ax, speed_of_sound: float, top: float, axis: str,
+                aero: tuple[str, float] = ("strip", 0.0)) -> None:
     """A Mach scale beside the speed ``axis`` ("x" or "y") of ``ax`` (speeds up to ``top``),
-    the incompressible limit as a dashed line and the supersonic range, outside the theory,
-    hatched."""
+    dashed where a speed leaves the band of Mach numbers its aerodynamics (``aero``: model and
+    the Mach number it was computed at) hold at (:func:`~solver.stability.validity.mach_verdict`)
+    and the supersonic range, outside the theory, hatched."""
     a = speed_of_sound
     to_mach = (lambda v: np.asarray(v) / a, lambda M: np.asarray(M) * a)
     if axis == "y":
@@ -78,9 +80,14 @@ def _mach_scale(ax, speed_of_sound: float, top: float, axis: str) -> None:
     else:
         ax.secondary_xaxis("top", functions=to_mach).set_xlabel("Mach (ISA)")
     line, span = (ax.axhline, ax.axhspan) if axis == "y" else (ax.axvline, ax.axvspan)
-    if INCOMPRESSIBLE_MACH * a < top:
-        line(INCOMPRESSIBLE_MACH * a, color="#777777", ls="--", lw=0.9,
-             label=f"Mach {INCOMPRESSIBLE_MACH:g}: strip theory incompressible above")
+    model, aero_mach = aero
+    edges = [M for M in (aero_mach - INCOMPRESSIBLE_MACH, aero_mach + INCOMPRESSIBLE_MACH)
+             if 0 < M < SONIC_MACH and M * a < top]
+    side = "outside" if len(edges) > 1 else ("below" if edges and edges[0] < aero_mach else "above")
+    for n, M in enumerate(edges):
+        line(M * a, color="#777777", ls="--", lw=0.9,
+             label=(f"{side} Mach {' and '.join(f'{e:g}' for e in edges)}: "
+                    f"{aero_text(model, aero_mach)} leaves out compressibility" if n == 0 else None))
     if SONIC_MACH * a < top:
         span(SONIC_MACH * a, top, facecolor="none", edgecolor="#c8c8c8", hatch="//", lw=0,
              label=f"Mach > {SONIC_MACH:g}: {OUTSIDE}")
@@ -170,7 +177,8 @@ def _vg_plot(analysis: Analysis, path: str | os.PathLike) -> Figure:
                   label=f"least stable, within {NEAR_NEUTRAL:g} of instability" if k == 0 else None)
         ax_g.annotate(f"mode {m.mode}: g = {m.damping:.2g}", (m.speed_m_s, m.damping),
                       textcoords="offset points", xytext=(8, -14), fontsize=9)
-    _mach_scale(ax_g, analysis.speed_of_sound_m_s, v_top, "x")
+    _mach_scale(ax_g, analysis.speed_of_sound_m_s, v_top, "x",
+                (analysis.wing.aero.model, analysis.wing.flow.mach))
     method = {"vg": "V-g", "pk": "p-k"}.get(c.method, c.method)
     fig.suptitle(f"{plot_text(analysis.wing.name)} — {method} flutter analysis", fontsize=13)
     ax_g.set_title("\n".join(status), fontsize=10.5)
@@ -229,17 +237,20 @@ def default_xlabel(result: StudyResult) -> str:
     return result.study.parameter + where
 
 
-def sweep_plot(result: StudyResult, path: str | os.PathLike, xlabel: str | None = None) -> Figure:
+def sweep_plot(result: StudyResult, path: str | os.PathLike, xlabel: str | None = None,
+               aero: tuple[str, float] = ("strip", 0.0)) -> Figure:
     """Write divergence and flutter speeds against the study's parameter to ``path`` (PNG,
-    SVG or PDF by its suffix).
+    SVG or PDF by its suffix); ``aero``: the wing's aerodynamic model and the Mach number
+    it is computed at, for the Mach scale.
     Missing speeds are gaps; where divergence is eliminated (none, or none below the top of
     the speed axis) the parameter range is shaded; flutter markers are coloured by mode.
     ``xlabel`` defaults to :func:`default_xlabel`. Returns the figure."""
     with rc_context(_STYLE):
-        return _sweep_plot(result, path, xlabel)
+        return _sweep_plot(result, path, xlabel, aero)
 
 
-def _sweep_plot(result: StudyResult, path: str | os.PathLike, xlabel: str | None) -> Figure:
+def _sweep_plot(result: StudyResult, path: str | os.PathLike, xlabel: str | None,
+                aero: tuple[str, float]) -> Figure:
     if not result.points:
         raise ValueError("the study has no points to plot")
     x = np.array([result.display_value(p) for p in result.points])
@@ -288,7 +299,7 @@ def _sweep_plot(result: StudyResult, path: str | os.PathLike, xlabel: str | None
     ax.grid(True, alpha=0.35)
     sound = next((p.speed_of_sound_m_s for p in result.points if p.speed_of_sound_m_s), None)
     if sound is not None:
-        _mach_scale(ax, sound, top, "y")
+        _mach_scale(ax, sound, top, "y", aero)
     ax.legend(loc="upper left", bbox_to_anchor=(1.1 if sound else 1.01, 1.0), frameon=False)
     if np.isnan(vf).all():
         below = "" if limit is None else f" below {limit:g} m/s"

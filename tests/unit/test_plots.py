@@ -109,6 +109,24 @@ def test_sweep_plot_gaps_bands_and_modes(tmp_path):
     assert ax.get_xlim() == pytest.approx((-5.0, 105.0))
 
 
+@pytest.mark.parametrize("aero, edges, label", [
+    (("strip", 0.0), [0.3], "above Mach 0.3: incompressible strip theory leaves out compressibility"),
+    (("strip", 0.5), [0.2, 0.8], "outside Mach 0.2 and 0.8: strip theory at Mach 0.5 leaves out "
+                                 "compressibility"),
+    (("dlm", 0.8), [0.5], "below Mach 0.5: dlm at Mach 0.8 leaves out compressibility"),
+])
+def test_the_mach_scale_marks_where_the_aerodynamics_hold(tmp_path, aero, edges, label):
+    """The dashed lines are the edges of the band of Mach numbers within 0.3 of the one the
+    aerodynamics are computed at (the validity rule), not a fixed Mach 0.3."""
+    a = 340.0
+    pts = tuple(StudyPoint(math.radians(10 * i), 300.0 + 10 * i, 330.0, 20.0, 2, (),
+                           speed_of_sound_m_s=a) for i in range(3))
+    ax = sweep_plot(StudyResult(PlyRotation(), "w", pts, 1000.0), tmp_path / "m.png", aero=aero).axes[0]
+    dashed = sorted(ln.get_ydata()[0] / a for ln in ax.get_lines() if ln.get_linestyle() == "--")
+    assert dashed == pytest.approx(edges)
+    assert label in _labels(ax)
+
+
 def test_sweep_plot_without_flutter_says_so(tmp_path):
     pts = tuple(StudyPoint(f, 300.0 - 100 * f, None, None, None, ()) for f in (0.0, 0.5, 1.0))
     result = StudyResult(DamageLevel(DamageSite((5,), "top", (1, 2, 3))), "box", pts, 800.0)

@@ -222,7 +222,8 @@ def sweep(
         from wingviz.plots import sweep_plot
 
         good = tuple(p for p in result.points if p.error is None)   # failed: not plotted
-        sweep_plot(dataclasses.replace(result, points=good) if good else result, plot_file)
+        sweep_plot(dataclasses.replace(result, points=good) if good else result, plot_file,
+                   aero=(model.aero.model, model.flow.mach))
 
     def table():
         return with_notes(_sweep_table(result),
