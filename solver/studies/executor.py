@@ -74,13 +74,17 @@ class Serial:
     def map(self, task, chunks, finished):
         out = []
         for i, c in enumerate(chunks):
-            try:
-                result = task(c)
-            except Exception as err:      # reported for its values; Ctrl-C passes through
-                result = Failed.of(err)
-            out.append(result)
-            finished(i, result)
+            out.append(_here(task, c))
+            finished(i, out[-1])
         return out
+
+
+def _here(task, chunk):
+    """``task(chunk)`` in this process, or its :class:`Failed` (Ctrl-C passes through)."""
+    try:
+        return task(chunk)
+    except Exception as err:              # reported for its values
+        return Failed.of(err)
 
 
 def _context():
@@ -249,3 +253,57 @@ def _attempt(executor: Executor, task, values: Sequence[float], pending: list[in
 def local(workers: int) -> Executor:
     """The executor for ``workers`` local processes (1: this process)."""
     return Serial() if workers == 1 else LocalProcesses(workers)
+
+
+POOL_START_S = 0.7
+"""What starting local worker processes costs before their first chunk [s]: a fresh
+interpreter for the fork server importing the solver, then the workers (0.68-0.77 s measured
+on this project's 2-core machine, ``benchmarks/bench_backends.py``)."""
+POOL_EFFICIENCY = 0.75
+"""The speed-up of w local workers over this process, per worker (1.41-1.59 measured on 2)."""
+
+
+class Adaptive:
+    """Up to ``workers`` local processes, started only when they pay: the chunks (as
+    :class:`LocalProcesses` makes them) run in this process, in order, until the time they
+    took projects the rest to take long enough that the workers' speed-up
+    (:data:`POOL_EFFICIENCY` each) saves more than their start-up (:data:`POOL_START_S`);
+    then the rest go to :class:`LocalProcesses`. A study of a few seconds never waits for a
+    pool it does not need; a long one starts its pool after its first chunk. The results are
+    the same either way (each chunk's are its own)."""
+
+    def __init__(self, workers: int):
+        self.pool = LocalProcesses(workers)
+        self.workers = workers
+
+    def chunks(self, values: Sequence[float]) -> list[list[float]]:
+        return self.pool.chunks(values)
+
+    def pays(self, spent: float, done: int, left: int) -> bool:
+        """Whether ``left`` more chunks, at the ``spent`` seconds the first ``done`` took, run
+        faster on the pool, its start-up included."""
+        if self.workers < 2 or left < 2:
+            return False
+        rest = spent / done * left
+        return rest * (1.0 - 1.0 / (POOL_EFFICIENCY * self.workers)) > POOL_START_S
+
+    def map(self, task, chunks, finished):
+        out: list[Any] = []
+        start = time.perf_counter()
+        while len(out) < len(chunks):
+            if out and self.pays(time.perf_counter() - start, len(out), len(chunks) - len(out)):
+                return out + self._on_pool(task, chunks, len(out), finished)
+            out.append(_here(task, chunks[len(out)]))
+            finished(len(out) - 1, out[-1])
+        return out
+
+    def _on_pool(self, task, chunks, first: int, finished):
+        """The chunks from ``first`` on, on the pool (their indices as in ``chunks``)."""
+        return self.pool.map(task, chunks[first:], lambda i, r: finished(first + i, r))
+
+
+def default_executor() -> Executor:
+    """Every CPU, started only when it pays (:class:`Adaptive`): what a study runs on unless
+    told otherwise."""
+    workers = os.cpu_count() or 1
+    return Serial() if workers == 1 else Adaptive(workers)

@@ -209,7 +209,7 @@ def int_list(text: str, option: str) -> list[int]:
 SCHEDULER_ENV = "WINGVIZ_SCHEDULER"
 """The environment variable naming a Dask scheduler (as ``--scheduler`` does)."""
 
-def workers_option(default: str = "every CPU for 16 points or more"):
+def workers_option(default: str = "every CPU, once the first points show they pay"):
     """The ``--workers`` option, its default described by ``default``."""
     return typer.Option(None, "--workers", help=f"Local processes to use (default: {default}).")
 
@@ -252,22 +252,20 @@ def check_backend(workers: int | None, scheduler: str | None, dask_local: int | 
     return scheduler
 
 
-def study_executor(workers: int | None, scheduler: str | None, dask_local: int | None,
-                   points: int, every_cpu: int = 16):
+def study_executor(workers: int | None, scheduler: str | None, dask_local: int | None):
     """A context giving the executor the options ask for (:func:`check_backend`: bad ones are
     refused at once): a Dask cluster (the scheduler, or ``--dask-local N``: its dashboard URL
-    printed on stderr), else ``workers`` local processes (default: every CPU for ``every_cpu``
-    points or more). An unusable cluster is refused when the context is entered (exit 2); a
-    cluster started here ends with the block."""
+    printed on stderr), else ``workers`` local processes (default: every CPU, started only
+    when the study's first chunks show they pay,
+    :func:`~solver.studies.executor.default_executor`). An unusable cluster is refused when
+    the context is entered (exit 2); a cluster started here ends with the block."""
     import contextlib
-    import os
 
-    from solver.studies.executor import local
+    from solver.studies.executor import default_executor, local
 
     scheduler = check_backend(workers, scheduler, dask_local)
     if scheduler is None and dask_local is None:
-        n = workers or ((os.cpu_count() or 1) if points >= every_cpu else 1)
-        return contextlib.nullcontext(local(n))
+        return contextlib.nullcontext(local(workers) if workers else default_executor())
     return _dask_executor(scheduler, dask_local)
 
 

@@ -196,7 +196,7 @@ def optimize(
     for option, target in (("--out", out), ("--plot", plot)):
         if target and not Path(target).resolve().parent.is_dir():
             refuse(f"{option}: the folder of {target!r} does not exist")
-    backend = study_executor(workers, scheduler, dask_local, points=1, every_cpu=1)
+    backend = study_executor(workers, scheduler, dask_local)
     try:
         path = wing_path(wing)
         doc = WingDoc.load(path)

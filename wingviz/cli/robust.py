@@ -129,7 +129,7 @@ def robust(
     csv_path: str = typer.Option(None, "--csv", help="Also write every sample to this CSV file."),
     plot: str = typer.Option(None, "--plot",
                              help="Also draw the histograms of V_d and V_f (.png, .svg or .pdf)."),
-    workers: int = workers_option("every CPU for 16 samples or more"),
+    workers: int = workers_option(),
     scheduler: str = SCHEDULER_OPTION,
     dask_local: int = DASK_LOCAL_OPTION,
     checkpoint: str = CHECKPOINT_OPTION,
@@ -156,7 +156,7 @@ def robust(
     speeds = _speeds(below, "--below")
     plot_path(plot)
     csv_folder(csv_path)
-    backend = study_executor(workers, scheduler, dask_local, samples)
+    backend = study_executor(workers, scheduler, dask_local)
     saved = study_checkpoint(checkpoint, resume)
     path = wing_path(wing)
     model = load_wing(path)

@@ -202,7 +202,7 @@ def sweep(
         skin = parts[1].strip()
         chosen_study = DamageLevel(DamageSite(tuple(int_list(parts[0], "--damage elements")), skin,
                                               tuple(int_list(parts[2], "--damage plies"))))
-    backend = study_executor(workers, scheduler, dask_local, len(values))   # checked now, run later
+    backend = study_executor(workers, scheduler, dask_local)   # checked now, run later
     csv_folder(csv_path)
     path = wing_path(wing)
     model = load_wing(path)

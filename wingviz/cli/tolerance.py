@@ -120,7 +120,7 @@ def compute_map(model, path, skins=("top", "bottom"), elements=None, fraction: f
     except ModelError as err:
         option = "--skins" if err.key.startswith("skins") else "--elements"
         refuse(f"{path}: {option}: {err.message}")
-    backend = study_executor(workers, scheduler, dask_local, len(sites))
+    backend = study_executor(workers, scheduler, dask_local)
     checkpoint = open_checkpoint(saved, model, PlyLoss(sites, fraction),
                                  [float(i) for i in range(len(sites))])
     return run_with_progress(
@@ -145,7 +145,7 @@ def tolerance(
     csv_path: str = typer.Option(None, "--csv", help="Also write the ranked sites to this CSV file."),
     plot: str = typer.Option(None, "--plot",
                              help="Also draw a heat map per cover (.png, .svg or .pdf)."),
-    workers: int = workers_option("every CPU for 16 sites or more"),
+    workers: int = workers_option(),
     scheduler: str = SCHEDULER_OPTION,
     dask_local: int = DASK_LOCAL_OPTION,
     checkpoint: str = CHECKPOINT_OPTION,

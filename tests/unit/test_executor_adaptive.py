@@ -1,0 +1,57 @@
+"""The default executor (issue 15): local workers started only when they pay. A study of a
+few seconds stays in this process (a pool's start-up would make it slower); a long one hands
+the chunks after its first ones to the pool. Results, their order and failures are the same
+either way."""
+from __future__ import annotations
+
+import os
+
+import pytest
+from where_task import Where  # tests/: on the path (tests/conftest.py)
+
+from solver.studies import executor as ex
+from solver.studies.executor import Adaptive, Failed
+
+
+def _run(executor, task, values):
+    chunks = executor.chunks(values)
+    seen: list[int] = []
+    out = executor.map(task, chunks, lambda i, r: seen.append(i))
+    assert sorted(seen) == list(range(len(chunks)))              # each chunk reported once
+    return chunks, out
+
+
+def test_the_pool_starts_only_when_the_rest_would_gain_more_than_its_start_up():
+    two = Adaptive(2)                      # 2 workers: a speed-up of 1.5, so 1/3 of the rest saved
+    assert not two.pays(spent=1.0, done=1, left=2)           # 2 s left: saves 0.67 s < 0.7 s
+    assert two.pays(spent=1.0, done=1, left=3)               # 3 s left: saves 1 s
+    assert not two.pays(spent=10.0, done=1, left=1)          # one chunk left: nothing to share
+    assert not Adaptive(1).pays(spent=10.0, done=1, left=9)
+    assert Adaptive(8).pays(spent=0.1, done=1, left=9)       # 0.9 s left on 8 workers: 0.75 s saved
+
+
+def test_a_short_study_stays_in_this_process():
+    values = [float(v) for v in range(40)]
+    chunks, out = _run(Adaptive(2), Where(), values)
+    assert len(chunks) > 2
+    assert [r for c in out for r in c] == [(os.getpid(), v) for v in values]
+
+
+def test_a_long_study_hands_the_rest_to_the_pool_with_the_same_results(monkeypatch):
+    monkeypatch.setattr(ex, "POOL_START_S", 0.01)
+    values = [float(v) for v in range(16)]
+    chunks, out = _run(Adaptive(2), Where(seconds=0.05), values)
+    where = [pid for c in out for pid, _ in c]
+    assert [v for c in out for _, v in c] == values
+    assert where[:len(chunks[0])] == [os.getpid()] * len(chunks[0])   # the first chunk here
+    assert os.getpid() not in where[len(chunks[0]):]                  # the rest on the workers
+
+
+@pytest.mark.parametrize("bad", [0.0, 9.0])     # in the first chunk (here), in a later one (pool)
+def test_a_failed_chunk_is_reported_for_itself_in_either_phase(monkeypatch, bad):
+    monkeypatch.setattr(ex, "POOL_START_S", 0.01)
+    values = [float(v) for v in range(16)]
+    chunks, out = _run(Adaptive(2), Where(seconds=0.05, bad=bad), values)
+    failed = [i for i, r in enumerate(out) if isinstance(r, Failed)]
+    assert failed == [next(i for i, c in enumerate(chunks) if bad in c)]
+    assert out[failed[0]] == Failed(f"ArithmeticError: cannot do {bad}")
