@@ -153,23 +153,36 @@ class LocalProcesses:
         return [list(values[i:i + size]) for i in range(0, len(values), size)]
 
     def map(self, task, chunks, finished):
-        results: list[Any | None] = [None] * len(chunks)
-        workers = min(self.workers, max(len(chunks), 1))
+        with self.started(len(chunks)) as pool:
+            return self.collect(pool, task, chunks, finished)
+
+    @contextlib.contextmanager
+    def started(self, chunks: int):
+        """The pool for a map of ``chunks`` chunks (no more workers than chunks), stopped at
+        once (:func:`_stop`) if the block ends by an error, Ctrl-C or SIGTERM."""
         me = os.getpid()
-        with ProcessPoolExecutor(max_workers=workers, mp_context=_context(),
-                                 initializer=_worker_start, initargs=(me, _start_time(me))) as pool:
+        with ProcessPoolExecutor(max_workers=min(self.workers, max(chunks, 1)),
+                                 mp_context=_context(), initializer=_worker_start,
+                                 initargs=(me, _start_time(me))) as pool:
             try:
-                pending = {pool.submit(task, c): i for i, c in enumerate(chunks)}
-                while pending:
-                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                    for fut in done:
-                        i = pending.pop(fut)
-                        err = fut.exception()   # a lost worker breaks the pool: every chunk left fails
-                        results[i] = fut.result() if err is None else Failed.of(err)
-                        finished(i, results[i])
+                yield pool
             except BaseException:      # an error, Ctrl-C or SIGTERM: no waiting for chunks
                 _stop(pool)
                 raise
+
+    @staticmethod
+    def collect(pool: ProcessPoolExecutor, task, chunks, finished) -> list:
+        """``task`` of every chunk on ``pool``, in order, ``finished(i, result)`` as each
+        completes (a lost worker breaks the pool: every chunk left is a :class:`Failed`)."""
+        results: list[Any | None] = [None] * len(chunks)
+        pending = {pool.submit(task, c): i for i, c in enumerate(chunks)}
+        while pending:
+            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done:
+                i = pending.pop(fut)
+                err = fut.exception()
+                results[i] = fut.result() if err is None else Failed.of(err)
+                finished(i, results[i])
         return results
 
 
@@ -268,7 +281,8 @@ class Adaptive:
     :class:`LocalProcesses` makes them) run in this process, in order, until the time they
     took projects the rest to take long enough that the workers' speed-up
     (:data:`POOL_EFFICIENCY` each) saves more than their start-up (:data:`POOL_START_S`);
-    then the rest go to :class:`LocalProcesses`. A study of a few seconds never waits for a
+    then the workers start, this process goes on with the next chunks while they do, and
+    the rest go to the workers once one is ready. A study of a few seconds never waits for a
     pool it does not need; a long one starts its pool after its first chunk. The results are
     the same either way (each chunk's are its own)."""
 
@@ -297,9 +311,18 @@ class Adaptive:
             finished(len(out) - 1, out[-1])
         return out
 
-    def _on_pool(self, task, chunks, first: int, finished):
-        """The chunks from ``first`` on, on the pool (their indices as in ``chunks``)."""
-        return self.pool.map(task, chunks[first:], lambda i, r: finished(first + i, r))
+    def _on_pool(self, task, chunks, done: int, finished):
+        """The chunks after the first ``done``: here while the workers start (each asked to
+        answer a task that does nothing), then on the workers (indices as in ``chunks``)."""
+        out: list[Any] = []
+        with self.pool.started(len(chunks) - done) as pool:
+            ready = [pool.submit(abs, 0) for _ in range(self.workers)]
+            while not any(f.done() for f in ready) and done + len(out) < len(chunks) - 1:
+                out.append(_here(task, chunks[done + len(out)]))
+                finished(done + len(out) - 1, out[-1])
+            first = done + len(out)
+            return out + self.pool.collect(pool, task, chunks[first:],
+                                           lambda i, r: finished(first + i, r))
 
 
 def default_executor() -> Executor:

@@ -52,12 +52,19 @@ def _wait(predicate, timeout: float) -> bool:
     return predicate()
 
 
-@pytest.fixture()
-def sweep():
+@pytest.fixture(params=[
+    "2-workers",
+    pytest.param("default", marks=pytest.mark.skipif((os.cpu_count() or 1) < 2,
+                                                     reason="one CPU: the default starts no pool")),
+])
+def sweep(request):
     """A running sweep in its own session, once its workers have started (each past its
     initializer, which leaves Ctrl-C to the parent: for the few milliseconds before it, a new
-    worker still has Python's own handler); killed after."""
-    proc = subprocess.Popen(SWEEP, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+    worker still has Python's own handler); killed after. On ``--workers 2``, or on the
+    default executor (which starts its pool after its first chunk and runs chunks itself
+    meanwhile)."""
+    args = SWEEP if request.param == "2-workers" else [a for a in SWEEP if a not in ("--workers", "2")]
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             text=True, start_new_session=True)
     try:
         # the CLI, the forkserver, the resource tracker and two workers

@@ -41,10 +41,11 @@ def test_a_long_study_hands_the_rest_to_the_pool_with_the_same_results(monkeypat
     monkeypatch.setattr(ex, "POOL_START_S", 0.01)
     values = [float(v) for v in range(16)]
     chunks, out = _run(Adaptive(2), Where(seconds=0.05), values)
-    where = [pid for c in out for pid, _ in c]
     assert [v for c in out for _, v in c] == values
-    assert where[:len(chunks[0])] == [os.getpid()] * len(chunks[0])   # the first chunk here
-    assert os.getpid() not in where[len(chunks[0]):]                  # the rest on the workers
+    here = [c[0][0] == os.getpid() for c in out]
+    # the first chunk here, and the next while the workers start; the rest on the workers
+    n = here.index(False)
+    assert n >= 1 and not any(here[n:])
 
 
 @pytest.mark.parametrize("bad", [0.0, 9.0])     # in the first chunk (here), in a later one (pool)
