@@ -14,6 +14,9 @@ points). Reports, BLAS single-threaded as under ``wingviz``, the fastest of ``R`
 - the wall time of ``run_study`` on each worker count (``--workers``; 0 skips), and with
   more than one the start-up of its pool (started as the study starts it, each worker
   answering a task that does nothing), measured after it: the study's compute is the rest;
+  and on the default executor (one worker per CPU, started once they pay:
+  :class:`~solver.studies.executor.Adaptive`), whose pool, in a fresh process, starts a fresh
+  fork server, as a command's does;
 - with ``--baseline DIR`` (a checkout of the code before, e.g. ``git worktree add`` of main),
   the same study point by point under that code, in a subprocess of this run, and the
   largest relative difference of its V_f and V_d from ours over every point.
@@ -80,7 +83,18 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3, help="repeats; the fastest counts (default 3)")
     parser.add_argument("--baseline", type=Path, help="a checkout of the code to compare with")
     parser.add_argument("--point-by-point-json", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--default-executor-json", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.default_executor_json:                # a fresh process, as a command is
+        from solver import PlyRotation, limit_blas_threads, load_wing, run_study
+        from solver.studies.executor import default_executor
+
+        limit_blas_threads()
+        wing = load_wing(WING)
+        t0 = time.perf_counter()
+        run_study(wing, PlyRotation(), _values(args.points), executor=default_executor())
+        print(json.dumps({"wall_s": time.perf_counter() - t0}))
+        return
     if args.point_by_point_json:                  # the baseline's side, in its own process
         t, points = _point_by_point(args.points, args.repeat)
         print(json.dumps({"cpu_s": t, "points": points}))
@@ -136,6 +150,14 @@ def main() -> None:
         dt, up = min(walls), min(ups)
         print(f"run_study on {n} worker(s): {dt:6.2f} s wall  {1e3 * dt / args.points:5.1f} ms/point"
               + (f"; the pool's start-up {up:.2f} s, so {dt - up:.2f} s of compute" if n > 1 else ""))
+    if args.workers != "0":
+        walls = []
+        for _ in range(args.repeat):
+            out = subprocess.run([sys.executable, __file__, "--default-executor-json", "--points",
+                                  str(args.points)], check=True, capture_output=True, text=True)
+            walls.append(json.loads(out.stdout.strip().splitlines()[-1])["wall_s"])
+        print(f"run_study on the default executor, in a fresh process: {min(walls):6.2f} s wall "
+              f"{1e3 * min(walls) / args.points:5.1f} ms/point (its pool's start-up included)")
 
 
 def _pool_start_up(n: int) -> float:
