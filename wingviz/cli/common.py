@@ -188,6 +188,18 @@ def mach_lines(points, where, aero_model: str, aero_mach: float) -> list[str]:
     return lines
 
 
+def counted(reference, name: str, noun: str, total: int):
+    """A ``where`` for :func:`mach_lines` over a study's ``reference`` point and its other
+    ``total`` points: "for the {name} and 8 of {total} {noun}"."""
+    def where(those) -> str:
+        others = [p for p in those if p is not reference]
+        parts = ([f"the {name}"] if len(others) < len(those) else []) + (
+            [f"{len(others)} of {total} {noun}"] if others else [])
+        return "for " + " and ".join(parts)
+
+    return where
+
+
 def say(message: str, err: bool = False) -> None:
     """One status line (paths and names in it made terminal-safe)."""
     from wingviz.text import plain

@@ -10,6 +10,7 @@ from wingviz.cli.common import (
     RESUME_OPTION,
     SCHEDULER_OPTION,
     command,
+    counted,
     load_wing,
     mach_lines,
     open_checkpoint,
@@ -93,18 +94,6 @@ def robust_table(r, below: tuple[float, ...] = ()):
     return t
 
 
-def _mach_notes(r, wing) -> list[str]:
-    """The Mach numbers the nominal wing's and the samples' speeds rest on
-    (:func:`~wingviz.cli.common.mach_lines`)."""
-    def where(those) -> str:
-        samples = [p for p in those if p is not r.nominal]
-        parts = (["the nominal wing"] if len(samples) < len(those) else []) + (
-            [f"{len(samples)} of {len(r.analysed)} samples"] if samples else [])
-        return "for " + " and ".join(parts)
-
-    return mach_lines([r.nominal, *r.analysed], where, wing.aero.model, wing.flow.mach)
-
-
 def _write_csv(r, path: str) -> None:
     from solver.io.results import robust_json
 
@@ -179,5 +168,7 @@ def robust(
     report(csv_path=csv_path, write_csv=lambda f: _write_csv(r, f), plot=plot,
            draw=lambda f: robust_plot(r, f, speeds), as_json=as_json,
            document=lambda: robust_json(r, below=speeds),
-           table=lambda: with_notes(robust_table(r, speeds), _mach_notes(r, model)))
+           table=lambda: with_notes(robust_table(r, speeds), mach_lines(
+               [r.nominal, *r.analysed], counted(r.nominal, "nominal wing", "samples", len(r.analysed)),
+               model.aero.model, model.flow.mach)))
     report_failures(len(r.failed), samples, "samples", as_json)

@@ -11,6 +11,7 @@ from wingviz.cli.common import (
     SCHEDULER_OPTION,
     check_backend,
     command,
+    counted,
     int_list,
     load_wing,
     mach_lines,
@@ -69,20 +70,6 @@ def tolerance_table(m, count: int | None = None):
                  f"loss: of min(V_d, V_f) against intact, none in range counted as "
                  f"{m.top_m_s:g} m/s · margin: of the branch closest to instability below V_f")
     return t
-
-
-def _mach_notes(m, wing) -> list[str]:
-    """The Mach numbers the intact wing's and the damaged sites' speeds rest on
-    (:func:`~wingviz.cli.common.mach_lines`)."""
-    ranked = [s.point for s in m.ranked()]
-
-    def where(those) -> str:
-        sites = [p for p in those if p is not m.intact]
-        parts = (["the intact wing"] if len(sites) < len(those) else []) + (
-            [f"{len(sites)} of {len(ranked)} sites"] if sites else [])
-        return "for " + " and ".join(parts)
-
-    return mach_lines([m.intact, *ranked], where, wing.aero.model, wing.flow.mach)
 
 
 def _write_csv(m, path: str) -> None:
@@ -174,5 +161,8 @@ def tolerance(
     report(csv_path=csv_path, write_csv=lambda f: _write_csv(m, f), plot=plot,
            draw=lambda f: tolerance_plot(m, f), as_json=as_json,
            document=lambda: tolerance_json(m),
-           table=lambda: with_notes(tolerance_table(m, top), _mach_notes(m, model)))
+           table=lambda: with_notes(tolerance_table(m, top), mach_lines(
+               [m.intact, *(s.point for s in m.ranked())],
+               counted(m.intact, "intact wing", "sites", len(m.ranked())),
+               model.aero.model, model.flow.mach)))
     report_failures(len(m.failed), len(m.sites), "sites", as_json)
