@@ -161,8 +161,11 @@ class LocalProcesses:
         """The pool for a map of ``chunks`` chunks (no more workers than chunks), stopped at
         once (:func:`_stop`) if the block ends by an error, Ctrl-C or SIGTERM."""
         me = os.getpid()
+        context = _context()
+        if context.get_start_method() == "forkserver":
+            _STARTED.add(me)              # its fork server runs from now on
         with ProcessPoolExecutor(max_workers=min(self.workers, max(chunks, 1)),
-                                 mp_context=_context(), initializer=_worker_start,
+                                 mp_context=context, initializer=_worker_start,
                                  initargs=(me, _start_time(me))) as pool:
             try:
                 yield pool
@@ -184,6 +187,16 @@ class LocalProcesses:
                 results[i] = fut.result() if err is None else Failed.of(err)
                 finished(i, results[i])
         return results
+
+
+_STARTED: set[int] = set()
+"""The processes (ids: a fork inherits the set, not the server) that have started a fork
+server for their pools."""
+
+
+def pool_start_cost() -> float:
+    """What a pool started now costs this process before its first chunk [s]."""
+    return POOL_RESTART_S if os.getpid() in _STARTED else POOL_START_S
 
 
 def _stop(pool: ProcessPoolExecutor) -> None:
@@ -272,6 +285,9 @@ POOL_START_S = 0.7
 """What starting local worker processes costs before their first chunk [s]: a fresh
 interpreter for the fork server importing the solver, then the workers (0.68-0.77 s measured
 on this project's 2-core machine, ``benchmarks/bench_backends.py``)."""
+POOL_RESTART_S = 0.05
+"""The same once this process has started a pool: its fork server runs on, and workers fork
+from it (0.04-0.05 s measured, ``benchmarks/bench_sweep.py``)."""
 POOL_EFFICIENCY = 0.75
 """The speed-up of w local workers over this process, per worker (1.41-1.59 measured on 2)."""
 
@@ -280,11 +296,11 @@ class Adaptive:
     """Up to ``workers`` local processes, started only when they pay: the chunks (as
     :class:`LocalProcesses` makes them) run in this process, in order, until the time they
     took projects the rest to take long enough that the workers' speed-up
-    (:data:`POOL_EFFICIENCY` each) saves more than their start-up (:data:`POOL_START_S`);
-    then the workers start, this process goes on with the next chunks while they do, and
-    the rest go to the workers once one is ready. A study of a few seconds never waits for a
-    pool it does not need; a long one starts its pool after its first chunk. The results are
-    the same either way (each chunk's are its own)."""
+    (:data:`POOL_EFFICIENCY` each) saves more than their start-up (:func:`pool_start_cost`:
+    a fork server to start, or one already running);
+    then the rest go to the workers. A study of a few seconds never waits for a pool it does
+    not need; a long one starts its pool after its first chunk. The results are the same
+    either way (each chunk's are its own)."""
 
     def __init__(self, workers: int):
         self.pool = LocalProcesses(workers)
@@ -299,7 +315,7 @@ class Adaptive:
         if self.workers < 2 or left < 2:
             return False
         rest = spent / done * left
-        return rest * (1.0 - 1.0 / (POOL_EFFICIENCY * self.workers)) > POOL_START_S
+        return rest * (1.0 - 1.0 / (POOL_EFFICIENCY * self.workers)) > pool_start_cost()
 
     def map(self, task, chunks, finished):
         out: list[Any] = []
@@ -312,17 +328,10 @@ class Adaptive:
         return out
 
     def _on_pool(self, task, chunks, done: int, finished):
-        """The chunks after the first ``done``: here while the workers start (each asked to
-        answer a task that does nothing), then on the workers (indices as in ``chunks``)."""
-        out: list[Any] = []
-        with self.pool.started(len(chunks) - done) as pool:
-            ready = [pool.submit(abs, 0) for _ in range(self.workers)]
-            while not any(f.done() for f in ready) and done + len(out) < len(chunks) - 1:
-                out.append(_here(task, chunks[done + len(out)]))
-                finished(done + len(out) - 1, out[-1])
-            first = done + len(out)
-            return out + self.pool.collect(pool, task, chunks[first:],
-                                           lambda i, r: finished(first + i, r))
+        """The chunks after the first ``done``, on the workers (indices as in ``chunks``).
+        This process does not compute while they start: on a machine whose every core gets a
+        worker, a chunk here then slows the workers' start and its own by 2-3x (measured)."""
+        return self.pool.map(task, chunks[done:], lambda i, r: finished(done + i, r))
 
 
 def default_executor() -> Executor:

@@ -48,6 +48,11 @@ def test_a_long_study_hands_the_rest_to_the_pool_with_the_same_results(monkeypat
     assert n >= 1 and not any(here[n:])
 
 
+def test_a_second_pool_counts_the_fork_server_already_running():
+    ex.LocalProcesses(2).map(Where(), [[0.0], [1.0]], lambda i, r: None)
+    assert ex.pool_start_cost() == ex.POOL_RESTART_S < ex.POOL_START_S
+
+
 @pytest.mark.parametrize("bad", [0.0, 9.0])     # in the first chunk (here), in a later one (pool)
 def test_a_failed_chunk_is_reported_for_itself_in_either_phase(monkeypatch, bad):
     monkeypatch.setattr(ex, "POOL_START_S", 0.01)
