@@ -21,13 +21,16 @@ def _run(executor, task, values):
     return chunks, out
 
 
-def test_the_pool_starts_only_when_the_rest_would_gain_more_than_its_start_up():
+def test_the_pool_starts_only_when_the_rest_would_gain_more_than_its_start_up(monkeypatch):
+    monkeypatch.setattr(ex, "_STARTED", set())          # as a process that has no fork server yet
     two = Adaptive(2)                      # 2 workers: a speed-up of 1.5, so 1/3 of the rest saved
     assert not two.pays(spent=1.0, done=1, left=2)           # 2 s left: saves 0.67 s < 0.7 s
     assert two.pays(spent=1.0, done=1, left=3)               # 3 s left: saves 1 s
     assert not two.pays(spent=10.0, done=1, left=1)          # one chunk left: nothing to share
     assert not Adaptive(1).pays(spent=10.0, done=1, left=9)
     assert Adaptive(8).pays(spent=0.1, done=1, left=9)       # 0.9 s left on 8 workers: 0.75 s saved
+    monkeypatch.setattr(ex, "_STARTED", {os.getpid()})  # its fork server running: 0.05 s
+    assert two.pays(spent=1.0, done=1, left=2) and not two.pays(spent=0.1, done=1, left=1)
 
 
 def test_a_short_study_stays_in_this_process():
