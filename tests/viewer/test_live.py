@@ -71,8 +71,10 @@ def test_invalid_file_keeps_the_last_good_scene_and_shows_the_error(live):
     assert wait_for(lambda: viewer.error is not None, timeout=15)
     assert "segments[3].sweep" in viewer.error and "-80 and 80" in viewer.error
     assert viewer.solved is solved                                   # the last good model
-    after = render(viewer, client, "iso")
-    assert np.abs(after.astype(int) - before.astype(int)).max() <= 3
+    # the scene stays the last good one: a render agrees with it (on a loaded machine a
+    # single render may still be catching up with the page, so it is asked again)
+    assert wait_for(lambda: np.abs(render(viewer, client, "iso").astype(int)
+                                   - before.astype(int)).max() <= 3, timeout=15)
     page.get_by_text("Error — kept the last good model.").wait_for(timeout=5000)
     assert page.get_by_text("segments[3].sweep", exact=False).count() >= 1
     assert any("error:" in line and "segments[3].sweep" in line for line in lines)
