@@ -153,39 +153,26 @@ class LocalProcesses:
         return [list(values[i:i + size]) for i in range(0, len(values), size)]
 
     def map(self, task, chunks, finished):
-        with self.started(len(chunks)) as pool:
-            return self.collect(pool, task, chunks, finished)
-
-    @contextlib.contextmanager
-    def started(self, chunks: int):
-        """The pool for a map of ``chunks`` chunks (no more workers than chunks), stopped at
-        once (:func:`_stop`) if the block ends by an error, Ctrl-C or SIGTERM."""
+        results: list[Any | None] = [None] * len(chunks)
+        workers = min(self.workers, max(len(chunks), 1))
         me = os.getpid()
         context = _context()
         if context.get_start_method() == "forkserver":
             _STARTED.add(me)              # its fork server runs from now on
-        with ProcessPoolExecutor(max_workers=min(self.workers, max(chunks, 1)),
-                                 mp_context=context, initializer=_worker_start,
-                                 initargs=(me, _start_time(me))) as pool:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                                 initializer=_worker_start, initargs=(me, _start_time(me))) as pool:
             try:
-                yield pool
+                pending = {pool.submit(task, c): i for i, c in enumerate(chunks)}
+                while pending:
+                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                    for fut in done:
+                        i = pending.pop(fut)
+                        err = fut.exception()   # a lost worker breaks the pool: every chunk left fails
+                        results[i] = fut.result() if err is None else Failed.of(err)
+                        finished(i, results[i])
             except BaseException:      # an error, Ctrl-C or SIGTERM: no waiting for chunks
                 _stop(pool)
                 raise
-
-    @staticmethod
-    def collect(pool: ProcessPoolExecutor, task, chunks, finished) -> list:
-        """``task`` of every chunk on ``pool``, in order, ``finished(i, result)`` as each
-        completes (a lost worker breaks the pool: every chunk left is a :class:`Failed`)."""
-        results: list[Any | None] = [None] * len(chunks)
-        pending = {pool.submit(task, c): i for i, c in enumerate(chunks)}
-        while pending:
-            done, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in done:
-                i = pending.pop(fut)
-                err = fut.exception()
-                results[i] = fut.result() if err is None else Failed.of(err)
-                finished(i, results[i])
         return results
 
 
@@ -304,7 +291,6 @@ class Adaptive:
 
     def __init__(self, workers: int):
         self.pool = LocalProcesses(workers)
-        self.workers = workers
 
     def chunks(self, values: Sequence[float]) -> list[list[float]]:
         return self.pool.chunks(values)
@@ -312,10 +298,11 @@ class Adaptive:
     def pays(self, spent: float, done: int, left: int) -> bool:
         """Whether ``left`` more chunks, at the ``spent`` seconds the first ``done`` took, run
         faster on the pool, its start-up included."""
-        if self.workers < 2 or left < 2:
+        workers = self.pool.workers
+        if workers < 2 or left < 2:
             return False
         rest = spent / done * left
-        return rest * (1.0 - 1.0 / (POOL_EFFICIENCY * self.workers)) > pool_start_cost()
+        return rest * (1.0 - 1.0 / (POOL_EFFICIENCY * workers)) > pool_start_cost()
 
     def map(self, task, chunks, finished):
         out: list[Any] = []

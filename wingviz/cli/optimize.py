@@ -132,7 +132,7 @@ def optimize(
                                      "16 otherwise)."),
     starts: int = typer.Option(3, "--starts", help="Gradient runs from the best scan points."),
     max_iterations: int = typer.Option(100, "--max-iterations", help="SLSQP iterations per run."),
-    workers: int = workers_option("every CPU"),
+    workers: int = workers_option(),
     scheduler: str = SCHEDULER_OPTION,
     dask_local: int = DASK_LOCAL_OPTION,
     out: str = typer.Option(..., "--out", help="The optimised wing, a new TOML file."),

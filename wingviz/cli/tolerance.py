@@ -72,6 +72,14 @@ def tolerance_table(m, count: int | None = None):
     return t
 
 
+def _mach_notes(m, wing) -> list[str]:
+    """The Mach notes (:func:`~wingviz.cli.common.mach_lines`) of the intact wing and the
+    ranked sites of the map ``m`` of ``wing``."""
+    sites = [s.point for s in m.ranked()]
+    return mach_lines([m.intact, *sites], counted(m.intact, "intact wing", "sites", len(sites)),
+                      wing.aero.model, wing.flow.mach)
+
+
 def _write_csv(m, path: str) -> None:
     from solver.io.results import tolerance_json
 
@@ -161,8 +169,5 @@ def tolerance(
     report(csv_path=csv_path, write_csv=lambda f: _write_csv(m, f), plot=plot,
            draw=lambda f: tolerance_plot(m, f), as_json=as_json,
            document=lambda: tolerance_json(m),
-           table=lambda: with_notes(tolerance_table(m, top), mach_lines(
-               [m.intact, *(s.point for s in m.ranked())],
-               counted(m.intact, "intact wing", "sites", len(m.ranked())),
-               model.aero.model, model.flow.mach)))
+           table=lambda: with_notes(tolerance_table(m, top), _mach_notes(m, model)))
     report_failures(len(m.failed), len(m.sites), "sites", as_json)
