@@ -10,6 +10,8 @@ import pytest
 
 from wingviz.cli.common import SCHEDULER_ENV
 
+pytestmark = pytest.mark.xdist_group("dask-clusters")   # see docs/testing.md
+
 
 def _wingviz(*args, env=None):
     return subprocess.run([sys.executable, "-m", "wingviz", *args], capture_output=True, text=True,

@@ -11,6 +11,8 @@ import time
 import pytest
 from test_sweep_signals import _session, _wait  # tests/cli: the sweep's processes
 
+pytestmark = pytest.mark.xdist_group("dask-clusters")   # see docs/testing.md
+
 SWEEP = [sys.executable, "-m", "wingviz", "sweep", "builtup_fsw", "--rotate-plies", "0:180:6",
          "--json"]
 POINTS = 31

@@ -13,7 +13,8 @@ from pathlib import Path
 
 import pytest
 
-pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+pytestmark = [pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc"),
+              pytest.mark.xdist_group("dask-clusters")]   # see docs/testing.md
 
 SWEEP = [sys.executable, "-m", "wingviz", "sweep", "builtup_fsw", "--rotate-plies", "0:180:0.25",
          "--workers", "2", "--json"]

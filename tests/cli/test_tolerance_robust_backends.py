@@ -12,6 +12,8 @@ from typer.testing import CliRunner
 from solver.studies import study as study_module
 from wingviz.cli import app
 
+pytestmark = pytest.mark.xdist_group("dask-clusters")   # see docs/testing.md
+
 runner = CliRunner()
 TOLERANCE = ["tolerance", "box_beam_ud", "--elements", "6", "--skins", "top", "--json",
              "--workers", "1"]                                    # 10 sites

@@ -28,6 +28,8 @@ from wingviz import cluster  # noqa: E402
 from wingviz.cli.common import SCHEDULER_ENV  # noqa: E402
 from wingviz.samples import default_wing_path  # noqa: E402
 
+pytestmark = pytest.mark.xdist_group("dask-clusters")   # see docs/testing.md
+
 ROTATIONS = [math.radians(v) for v in range(0, 181, 12)]            # 16 points
 FRACTIONS = [round(0.1 * i, 12) for i in range(10)]
 DAMAGE = DamageLevel(DamageSite((1, 2), "top", (1, 2)))
