@@ -162,13 +162,18 @@ def _check_workers(client: distributed.Client) -> None:
 def connect(address: str) -> Iterator[DaskExecutor]:
     """An executor on the running cluster whose scheduler is at ``address``
     (``tcp://HOST:PORT``); its first worker awaited WORKER_TIMEOUT s. ClusterError if it
-    cannot be used."""
+    cannot be used. A Ctrl-C or SIGTERM while connecting (at most CONNECT_TIMEOUT s) is held
+    until the attempt ends (:func:`_stops_held`)."""
+    client = None
     try:
-        client = distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
-    except (OSError, TimeoutError, ValueError) as err:
-        raise ClusterError(f"cannot reach the Dask scheduler at {address}: "
-                           f"{' '.join(str(err).split()) or type(err).__name__}") from None
-    try:
+        with _stops_held():
+            try:
+                client = distributed.Client(address, timeout=CONNECT_TIMEOUT,
+                                            set_as_default=False)
+            except (OSError, TimeoutError, ValueError) as err:
+                raise ClusterError(f"cannot reach the Dask scheduler at {address}: "
+                                   f"{' '.join(str(err).split()) or type(err).__name__}"
+                                   ) from None
         try:
             client.wait_for_workers(1, timeout=WORKER_TIMEOUT)
         except TimeoutError:
@@ -177,78 +182,88 @@ def connect(address: str) -> Iterator[DaskExecutor]:
         _check_workers(client)
         yield DaskExecutor(client)
     finally:
-        with contextlib.suppress(Exception):
-            client.close()
+        if client is not None:
+            with contextlib.suppress(Exception):
+                client.close()
 
 
 @contextlib.contextmanager
 def start_local(workers: int, dashboard: str = "127.0.0.1:8787") -> Iterator[DaskExecutor]:
     """An executor on a ``distributed.LocalCluster`` started here: ``workers`` processes of
     one thread, the dashboard at ``dashboard`` (another free port if it is taken), all on
-    this machine's loopback. Closed (its workers ended) when the block ends, however."""
+    this machine's loopback. Closed (its workers ended) when the block ends, however.
+
+    A Ctrl-C or SIGTERM while the cluster starts or closes is held until that step ends
+    (:func:`_stops_held`), then acted on: interrupted half-way, Dask's start-up leaves a
+    cluster nothing closes, and the process may hang at exit."""
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
     import dask
 
     with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
-        _forkserver_deaf_to_ctrl_c()
-        before = _hold_stops()
+        cluster = client = None
         try:
-            with warnings_quiet():
-                cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
-                                                   processes=True, host="127.0.0.1",
-                                                   dashboard_address=dashboard,
-                                                   silence_logs=logging.ERROR, preload=[__name__])
-        except BaseException:
-            _release_stops(before)
-            raise
-        try:
-            _release_stops(before)    # a Ctrl-C or SIGTERM while it started: acted on now
-            client = distributed.Client(cluster, set_as_default=False)
-            try:
-                yield DaskExecutor(client)
-            finally:
-                with contextlib.suppress(Exception):
-                    client.close()
+            with _stops_held():
+                _forkserver_deaf_to_ctrl_c()
+                with warnings_quiet():
+                    cluster = distributed.LocalCluster(
+                        n_workers=workers, threads_per_worker=1, processes=True,
+                        host="127.0.0.1", dashboard_address=dashboard,
+                        silence_logs=logging.ERROR, preload=[__name__])
+                client = distributed.Client(cluster, set_as_default=False)
+            yield DaskExecutor(client)
         finally:
-            with contextlib.suppress(Exception):
-                cluster.close()
-
-
-def _forkserver_deaf_to_ctrl_c() -> None:
-    """Start the forkserver the workers are forked from (unless it runs already) with SIGINT
-    ignored: the workers it forks, restarted ones included, inherit that, so a Ctrl-C at the
-    terminal (sent to the whole process group) reaches only the study's process, even while
-    a worker starts."""
-    from multiprocessing import forkserver
-
-    from distributed.utils import get_mp_context
-
-    get_mp_context()                       # Dask's preload of the forkserver, set first
-    if threading.current_thread() is not threading.main_thread():
-        forkserver.ensure_running()
-        return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        forkserver.ensure_running()
-    finally:
-        signal.signal(signal.SIGINT, previous)
+            with _stops_held():
+                for part in (client, cluster):
+                    if part is not None:
+                        with contextlib.suppress(Exception):
+                            part.close()
 
 
 _STOPS = (signal.SIGINT, signal.SIGTERM)
 
 
-def _hold_stops() -> set:
-    """Block Ctrl-C and SIGTERM in this thread (they stay pending) while the cluster starts:
-    the threads and worker processes it starts inherit the block, so the terminal's SIGINT
-    never reaches a worker half started (nor later: the workers also ignore it). The mask
-    before, for :func:`_release_stops`."""
-    return signal.pthread_sigmask(signal.SIG_BLOCK, _STOPS)
+@contextlib.contextmanager
+def _stops_held() -> Iterator[None]:
+    """Ctrl-C and SIGTERM noted, not acted on, within the block; the first one noted is
+    acted on as it ends (its handler, restored, raises KeyboardInterrupt or Terminated
+    there). Python runs signal handlers in the main thread only, whichever thread the
+    signal reached, so this holds them wherever they land (a BLAS thread, say); in another
+    thread it does nothing. A handler installed outside Python is left alone."""
+    held = [s for s in _STOPS if signal.getsignal(s) is not None]
+    if threading.current_thread() is not threading.main_thread() or not held:
+        yield
+        return
+    noted: list[int] = []
+    previous = {s: signal.signal(s, lambda signum, frame: noted.append(signum)) for s in held}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        if noted:
+            signal.raise_signal(noted[0])
 
 
-def _release_stops(before: set) -> None:
-    """Unblock them: one that came meanwhile acts now (KeyboardInterrupt, Terminated)."""
-    signal.pthread_sigmask(signal.SIG_SETMASK, before)
+def _forkserver_deaf_to_ctrl_c() -> None:
+    """Start the forkserver the workers are forked from (unless it runs already) with SIGINT
+    blocked: it and the workers it forks, restarted ones included, inherit the block (the
+    forkserver also ignores SIGINT, and so do the workers, :func:`dask_setup`), so a Ctrl-C
+    at the terminal (sent to the whole process group) reaches only the study's process,
+    even while a worker starts. Blocked, not ignored, and in this thread only: a Ctrl-C
+    meanwhile is not lost but noted (:func:`_stops_held`). The resource tracker is started
+    first: starting, it unblocks SIGINT in the thread that starts it."""
+    from multiprocessing import forkserver, resource_tracker
+
+    from distributed.utils import get_mp_context
+
+    get_mp_context()                       # Dask's preload of the forkserver, set first
+    resource_tracker.ensure_running()
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        forkserver.ensure_running()
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)
 
 
 @contextlib.contextmanager

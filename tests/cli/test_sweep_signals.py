@@ -106,8 +106,9 @@ def test_ctrl_c_prints_one_line(sweep):
 @pytest.mark.parametrize("when", ["running", "starting"])
 def test_ctrl_c_stops_a_sweep_on_a_dask_local_cluster_and_ends_its_workers(when):
     """Issue 15: the workers never see the terminal's SIGINT (forked from a forkserver that
-    ignores it, and held back while the cluster starts); the sweep cancels its tasks and
-    closes the cluster, printing only the stop line (and the dashboard line, once started)."""
+    blocks it); the sweep's process holds it while the cluster starts, then cancels its
+    tasks and closes the cluster, printing only the stop line (and the dashboard line, once
+    started)."""
     pytest.importorskip("distributed")
     args = [a if a != "--workers" else "--dask-local" for a in SWEEP]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,

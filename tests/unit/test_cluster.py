@@ -1,0 +1,116 @@
+"""wingviz.cluster's signal handling (issue 15): a Ctrl-C or SIGTERM while a cluster starts
+is held, wherever it lands, and acted on when the start ends; the workers' forkserver is
+started so that what it forks never acts on SIGINT."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+pytest.importorskip("distributed")
+
+from solver.studies.executor import Terminated, stopping_on_sigterm  # noqa: E402
+from wingviz import cluster  # noqa: E402
+
+
+def _from_another_thread(signum: int) -> None:
+    """``signum`` sent to this process by another thread, while the main thread waits on a
+    lock (as Dask's start-up does), and the wait goes on to its end."""
+    sender = threading.Thread(target=lambda: (time.sleep(0.05), os.kill(os.getpid(), signum)))
+    sender.start()
+    threading.Event().wait(0.3)
+    sender.join()
+
+
+def test_a_ctrl_c_within_the_block_is_held_then_raised_as_it_ends():
+    before = signal.getsignal(signal.SIGINT)
+    reached_the_end = False
+    with pytest.raises(KeyboardInterrupt):
+        with cluster._stops_held():
+            _from_another_thread(signal.SIGINT)
+            reached_the_end = True
+    assert reached_the_end
+    assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_a_sigterm_within_the_block_raises_terminated_as_it_ends():
+    with stopping_on_sigterm():
+        handler = signal.getsignal(signal.SIGTERM)
+        with pytest.raises(Terminated):
+            with cluster._stops_held():
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(0.05)
+        assert signal.getsignal(signal.SIGTERM) is handler
+
+
+def test_the_first_stop_noted_is_the_one_acted_on():
+    with stopping_on_sigterm(), pytest.raises(Terminated):
+        with cluster._stops_held():
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.05)
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+
+
+def test_without_a_stop_the_block_ends_normally_and_the_handlers_are_back():
+    before = {s: signal.getsignal(s) for s in cluster._STOPS}
+    with cluster._stops_held():
+        time.sleep(0.01)
+    assert {s: signal.getsignal(s) for s in cluster._STOPS} == before
+
+
+def test_outside_the_main_thread_it_changes_nothing():
+    seen = []
+
+    def run():
+        with cluster._stops_held():
+            seen.append(signal.getsignal(signal.SIGINT))
+
+    t = threading.Thread(target=run)
+    t.start()
+    t.join()
+    assert seen == [signal.getsignal(signal.SIGINT)]
+
+
+FORKED_CHILD = """
+import multiprocessing, signal
+from wingviz import cluster
+from distributed.utils import get_mp_context
+
+def sigint_state(queue):
+    fields = dict(line.split(":", 1) for line in open("/proc/self/status") if ":" in line)
+    bit = 1 << (signal.SIGINT - 1)
+    queue.put((bool(int(fields["SigBlk"], 16) & bit), bool(int(fields["SigIgn"], 16) & bit)))
+
+if __name__ == "__main__":
+    import dask
+    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+        cluster._forkserver_deaf_to_ctrl_c()
+        ctx = get_mp_context()
+        queue = ctx.Queue()
+        child = ctx.Process(target=sigint_state, args=(queue,))
+        child.start()
+        print(*queue.get(timeout=60))
+        child.join(timeout=60)
+    print(signal.getsignal(signal.SIGINT) is signal.default_int_handler,
+          signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, []))
+"""
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="needs /proc")
+def test_a_process_the_forkserver_forks_never_acts_on_sigint_and_this_one_still_does(tmp_path):
+    """Before any Dask code runs in it, a forked worker has SIGINT blocked (a Ctrl-C at the
+    terminal cannot stop it half started); the study's process has its handler back and
+    SIGINT unblocked."""
+    script = tmp_path / "forked_child.py"
+    script.write_text(FORKED_CHILD)
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         timeout=120, check=True).stdout.split()
+    blocked, ignored, handler_back, still_blocked = (word == "True" for word in out)
+    assert blocked or ignored
+    assert handler_back and not still_blocked
