@@ -12,6 +12,7 @@ Retained DOF order (12): ``(w_b1, w_b1', w_b2, w_b2', w_s1, w_s1', w_s2, w_s2', 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 
@@ -28,23 +29,32 @@ GAUSS_POINTS = 5
 def hermite(s: np.ndarray, L: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Hermite cubics at fractions ``s`` (g,) of elements of length ``L`` (e,).
 
-    Returns N, dN/dx, d²N/dx², each of shape (e, g, 4), for DOFs (f1, f1', f2, f2').
+    Returns N, dN/dx, d²N/dx², each of shape (e, g, 4), for DOFs (f1, f1', f2, f2'): the
+    cubics of ``s`` once, scaled by each element's length.
     """
-    s, L = np.broadcast_arrays(np.asarray(s, dtype=float)[None, :],
-                               np.asarray(L, dtype=float)[:, None])
-    N = np.stack([1 - 3 * s**2 + 2 * s**3, L * (s - 2 * s**2 + s**3),
-                  3 * s**2 - 2 * s**3, L * (s**3 - s**2)], axis=-1)
-    dN = np.stack([(6 * s**2 - 6 * s) / L, 1 - 4 * s + 3 * s**2,
-                   (6 * s - 6 * s**2) / L, 3 * s**2 - 2 * s], axis=-1)
-    d2N = np.stack([(12 * s - 6) / L**2, (6 * s - 4) / L,
-                    (6 - 12 * s) / L**2, (6 * s - 2) / L], axis=-1)
-    return N, dN, d2N
+    s, L = np.asarray(s, dtype=float), np.asarray(L, dtype=float)
+    N = np.stack([1 - 3 * s**2 + 2 * s**3, s - 2 * s**2 + s**3, 3 * s**2 - 2 * s**3,
+                  s**3 - s**2], axis=-1)
+    dN = np.stack([6 * s**2 - 6 * s, 1 - 4 * s + 3 * s**2, 6 * s - 6 * s**2, 3 * s**2 - 2 * s],
+                  axis=-1)
+    d2N = np.stack([12 * s - 6, 6 * s - 4, 6 - 12 * s, 6 * s - 2], axis=-1)
+    one, L2 = np.ones_like(L), L**2
+
+    def per_element(*columns):
+        return np.stack(columns, axis=-1)[:, None, :]                 # (e, 1, 4)
+
+    return (N * per_element(one, L, one, L), dN / per_element(L, one, L, one),
+            d2N / per_element(L2, L, L2, L))
 
 
+@cache
 def gauss_rule(n: int = GAUSS_POINTS) -> tuple[np.ndarray, np.ndarray]:
-    """Gauss points as fractions of the element (n,) and weights summing to 1 (n,)."""
+    """Gauss points as fractions of the element (n,) and weights summing to 1 (n,); one
+    read-only pair per ``n``."""
     x, w = np.polynomial.legendre.leggauss(n)
-    return (x + 1) / 2, w / 2
+    s, w = (x + 1) / 2, w / 2
+    s.flags.writeable = w.flags.writeable = False
+    return s, w
 
 
 def _place(field: str, rows: np.ndarray) -> np.ndarray:

@@ -178,9 +178,12 @@ def test_mathtext_in_a_name_is_plotted_as_text(tmp_path):
     assert (tmp_path / "vg.png").stat().st_size > 10_000 and (tmp_path / "sweep.png").exists()
 
 
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning",
+                            "ignore:invalid value encountered:RuntimeWarning")
 def test_matrices_are_checked_finite_before_solving():
     """Past the rules (a value set behind the model's back), the solver still refuses to
-    solve non-finite matrices, with a ModelError rather than a LAPACK error."""
+    solve non-finite matrices, with a ModelError rather than a LAPACK error (numpy's
+    warnings of the overflow that makes them so are expected)."""
     from solver import analyze
 
     wing = parse_wing(GOLAND)
