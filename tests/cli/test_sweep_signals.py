@@ -125,12 +125,15 @@ def test_ctrl_c_stops_a_sweep_on_a_dask_local_cluster_and_ends_its_workers(when)
         else:                     # the CLI, the resource tracker, the forkserver: workers coming
             assert _wait(lambda: len(_session(proc.pid)) >= 3, timeout=60), _session(proc.pid)
         os.killpg(proc.pid, signal.SIGINT)
-        assert proc.wait(timeout=90) == 130          # an upper bound: a loaded machine is slow
+        # read while it runs: a lost Ctrl-C lets the sweep finish, and its JSON would fill an
+        # unread pipe and hang; 90 s is an upper bound (a loaded machine is slow)
+        out, err = proc.communicate(timeout=90)
+        assert proc.returncode == 130, err[-2000:]
         assert _wait(lambda: _session(proc.pid) == [], timeout=15), _session(proc.pid)
-        lines = [line for line in proc.stderr.read().splitlines()
+        lines = [line for line in err.splitlines()
                  if line.strip() and not line.startswith("Dask scheduler tcp://127.0.0.1:")]
         assert lines == ["wingviz: sweep stopped (Ctrl-C); nothing written"]
-        assert proc.stdout.read() == ""
+        assert out == ""
     finally:
         for pid in _session(proc.pid):
             with contextlib.suppress(ProcessLookupError):

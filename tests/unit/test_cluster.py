@@ -1,6 +1,8 @@
 """wingviz.cluster's signal handling (issue 15): a Ctrl-C or SIGTERM while a cluster starts
 is held, wherever it lands, and acted on when the start ends; the workers' forkserver is
-started so that what it forks never acts on SIGINT."""
+started so that what it forks never acts on SIGINT, and a Ctrl-C the moment it is born is
+not lost (it was, when the forkserver started with SIGINT ignored: the sweep then ran to its
+end, and the CLI test of a Ctrl-C during the start timed out on the full output pipe)."""
 from __future__ import annotations
 
 import os
@@ -114,3 +116,36 @@ def test_a_process_the_forkserver_forks_never_acts_on_sigint_and_this_one_still_
     blocked, ignored, handler_back, still_blocked = (word == "True" for word in out)
     assert blocked or ignored
     assert handler_back and not still_blocked
+
+
+CTRL_C_AS_THE_FORKSERVER_IS_BORN = """
+import os, signal
+from multiprocessing import util
+import dask
+from wingviz import cluster
+
+spawn = util.spawnv_passfds
+
+def spawn_then_ctrl_c(path, args, passfds):
+    pid = spawn(path, args, passfds)
+    if any("multiprocessing.forkserver" in os.fsdecode(a) for a in args):
+        os.kill(os.getpid(), signal.SIGINT)
+    return pid
+
+util.spawnv_passfds = spawn_then_ctrl_c
+with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+    try:
+        with cluster._stops_held():
+            cluster._forkserver_deaf_to_ctrl_c()
+            print("held")
+    except KeyboardInterrupt:
+        print("acted on")
+"""
+
+
+def test_a_ctrl_c_the_moment_the_forkserver_is_born_is_held_not_lost(tmp_path):
+    script = tmp_path / "ctrl_c_at_birth.py"
+    script.write_text(CTRL_C_AS_THE_FORKSERVER_IS_BORN)
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         timeout=120, check=True).stdout.split()
+    assert out == ["held", "acted", "on"]
