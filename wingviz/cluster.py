@@ -22,7 +22,7 @@ from typing import Any
 
 import distributed
 
-from solver.studies.executor import Failed
+from solver.studies.executor import Failed, start_fork_server_deaf_to_ctrl_c, stops_held
 
 RETRIES = 2
 """How many times Dask reruns a chunk that raised or whose worker was lost."""
@@ -163,10 +163,10 @@ def connect(address: str) -> Iterator[DaskExecutor]:
     """An executor on the running cluster whose scheduler is at ``address``
     (``tcp://HOST:PORT``); its first worker awaited WORKER_TIMEOUT s. ClusterError if it
     cannot be used. A Ctrl-C or SIGTERM while connecting (at most CONNECT_TIMEOUT s) is held
-    until the attempt ends (:func:`_stops_held`)."""
+    until the attempt ends (:func:`stops_held`)."""
     client = None
     try:
-        with _stops_held():
+        with stops_held():
             try:
                 client = distributed.Client(address, timeout=CONNECT_TIMEOUT,
                                             set_as_default=False)
@@ -194,7 +194,7 @@ def start_local(workers: int, dashboard: str = "127.0.0.1:8787") -> Iterator[Das
     this machine's loopback. Closed (its workers ended) when the block ends, however.
 
     A Ctrl-C or SIGTERM while the cluster starts or closes is held until that step ends
-    (:func:`_stops_held`), then acted on: interrupted half-way, Dask's start-up leaves a
+    (:func:`stops_held`), then acted on: interrupted half-way, Dask's start-up leaves a
     cluster nothing closes, and the process may hang at exit."""
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
@@ -203,7 +203,7 @@ def start_local(workers: int, dashboard: str = "127.0.0.1:8787") -> Iterator[Das
     with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
         cluster = client = None
         try:
-            with _stops_held():
+            with stops_held():
                 _forkserver_deaf_to_ctrl_c()
                 with warnings_quiet():
                     cluster = distributed.LocalCluster(
@@ -213,57 +213,23 @@ def start_local(workers: int, dashboard: str = "127.0.0.1:8787") -> Iterator[Das
                 client = distributed.Client(cluster, set_as_default=False)
             yield DaskExecutor(client)
         finally:
-            with _stops_held():
+            with stops_held():
                 for part in (client, cluster):
                     if part is not None:
                         with contextlib.suppress(Exception):
                             part.close()
 
 
-_STOPS = (signal.SIGINT, signal.SIGTERM)
-
-
-@contextlib.contextmanager
-def _stops_held() -> Iterator[None]:
-    """Ctrl-C and SIGTERM noted, not acted on, within the block; the first one noted is
-    acted on as it ends (its handler, restored, raises KeyboardInterrupt or Terminated
-    there). Python runs signal handlers in the main thread only, whichever thread the
-    signal reached, so this holds them wherever they land (a BLAS thread, say); in another
-    thread it does nothing. A handler installed outside Python is left alone."""
-    held = [s for s in _STOPS if signal.getsignal(s) is not None]
-    if threading.current_thread() is not threading.main_thread() or not held:
-        yield
-        return
-    noted: list[int] = []
-    previous = {s: signal.signal(s, lambda signum, frame: noted.append(signum)) for s in held}
-    try:
-        yield
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
-        if noted:
-            signal.raise_signal(noted[0])
-
-
 def _forkserver_deaf_to_ctrl_c() -> None:
-    """Start the forkserver the workers are forked from (unless it runs already) with SIGINT
-    blocked: it and the workers it forks, restarted ones included, inherit the block (the
-    forkserver also ignores SIGINT, and so do the workers, :func:`dask_setup`), so a Ctrl-C
-    at the terminal (sent to the whole process group) reaches only the study's process,
-    even while a worker starts. Blocked, not ignored, and in this thread only: a Ctrl-C
-    meanwhile is not lost but noted (:func:`_stops_held`). The resource tracker is started
-    first: starting, it unblocks SIGINT in the thread that starts it."""
-    from multiprocessing import forkserver, resource_tracker
-
+    """Start the forkserver the workers are forked from, with Dask's preload, SIGINT blocked
+    (:func:`~solver.studies.executor.start_fork_server_deaf_to_ctrl_c`; the forkserver also
+    ignores SIGINT, and so do the workers, :func:`dask_setup`): restarted workers included,
+    none sees the terminal's Ctrl-C, even while it starts. A Ctrl-C meanwhile is noted
+    (:func:`stops_held`), not lost."""
     from distributed.utils import get_mp_context
 
     get_mp_context()                       # Dask's preload of the forkserver, set first
-    resource_tracker.ensure_running()
-    before = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        forkserver.ensure_running()
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, before)
+    start_fork_server_deaf_to_ctrl_c()
 
 
 @contextlib.contextmanager

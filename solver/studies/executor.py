@@ -97,6 +97,23 @@ def _context():
     return multiprocessing.get_context("spawn")
 
 
+def start_fork_server_deaf_to_ctrl_c() -> None:
+    """Start this process's fork server (unless it runs already; with the preload set
+    before) with SIGINT blocked: it and the workers it forks inherit the block, so a Ctrl-C
+    at the terminal (sent to the whole process group) never stops one half started, with a
+    traceback of its imports, and reaches only this process. Blocked, not ignored, and in
+    this thread only: a Ctrl-C meanwhile is this process's as ever, not lost. The resource
+    tracker is started first: starting, it unblocks SIGINT in the thread that starts it."""
+    from multiprocessing import forkserver, resource_tracker
+
+    resource_tracker.ensure_running()
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        forkserver.ensure_running()
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)
+
+
 def _start_time(pid: int) -> str | None:
     """The start time of process ``pid`` (clock ticks since boot, /proc/PID/stat field 22),
     "Z" for a zombie, None where /proc cannot tell."""
@@ -158,11 +175,13 @@ class LocalProcesses:
         me = os.getpid()
         context = _context()
         if context.get_start_method() == "forkserver":
+            start_fork_server_deaf_to_ctrl_c()
             _STARTED.add(me)              # its fork server runs from now on
         with ProcessPoolExecutor(max_workers=workers, mp_context=context,
                                  initializer=_worker_start, initargs=(me, _start_time(me))) as pool:
             try:
-                pending = {pool.submit(task, c): i for i, c in enumerate(chunks)}
+                with stops_held():     # the submissions start the workers: never cut half-way
+                    pending = {pool.submit(task, c): i for i, c in enumerate(chunks)}
                 while pending:
                     done, _ = wait(pending, return_when=FIRST_COMPLETED)
                     for fut in done:
@@ -187,15 +206,43 @@ def pool_start_cost() -> float:
 
 
 def _stop(pool: ProcessPoolExecutor) -> None:
-    """Drop the queued chunks and end the running workers now (not after their chunks)."""
+    """End the workers now (not after their chunks), then drop the queued chunks. In that
+    order: a worker still starting, ended after the pool's queues, would fail to open them
+    and print a traceback."""
     processes = list(getattr(pool, "_processes", {}).values())   # no public handle to them
-    pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         with contextlib.suppress(OSError, ValueError):
             process.terminate()
     for process in processes:
         with contextlib.suppress(OSError, ValueError, AssertionError):
             process.join(timeout=5.0)
+    pool.shutdown(wait=False, cancel_futures=True)
+
+
+_STOPS = (signal.SIGINT, signal.SIGTERM)
+
+
+@contextlib.contextmanager
+def stops_held():
+    """Ctrl-C and SIGTERM noted, not acted on, within the block (a step that must not be cut
+    half-way: starting workers); the first one noted is acted on as it ends (its handler,
+    restored, raises KeyboardInterrupt or :class:`Terminated` there). Python runs signal
+    handlers in the main thread only, whichever thread the signal reached, so this holds
+    them wherever they land (a BLAS thread, say); in another thread it does nothing. A
+    handler installed outside Python is left alone."""
+    held = [s for s in _STOPS if signal.getsignal(s) is not None]
+    if threading.current_thread() is not threading.main_thread() or not held:
+        yield
+        return
+    noted: list[int] = []
+    previous = {s: signal.signal(s, lambda signum, frame: noted.append(signum)) for s in held}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        if noted:
+            signal.raise_signal(noted[0])
 
 
 class Terminated(BaseException):

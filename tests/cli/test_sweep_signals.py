@@ -53,19 +53,26 @@ def _wait(predicate, timeout: float) -> bool:
     return predicate()
 
 
-@pytest.fixture(params=[
+BACKENDS = [
     "2-workers",
     pytest.param("default", marks=pytest.mark.skipif((os.cpu_count() or 1) < 2,
                                                      reason="one CPU: the default starts no pool")),
-])
+]
+
+
+def _args(backend: str) -> list[str]:
+    """The sweep on ``--workers 2`` or on the default executor."""
+    return SWEEP if backend == "2-workers" else [a for a in SWEEP if a not in ("--workers", "2")]
+
+
+@pytest.fixture(params=BACKENDS)
 def sweep(request):
     """A running sweep in its own session, once its workers have started (each past its
     initializer, which leaves Ctrl-C to the parent: for the few milliseconds before it, a new
     worker still has Python's own handler); killed after. On ``--workers 2``, or on the
     default executor (which starts its pool after its first chunk and runs chunks itself
     meanwhile)."""
-    args = SWEEP if request.param == "2-workers" else [a for a in SWEEP if a not in ("--workers", "2")]
-    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+    proc = subprocess.Popen(_args(request.param), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             text=True, start_new_session=True)
     try:
         # the CLI, the forkserver, the resource tracker and two workers
@@ -101,6 +108,30 @@ def test_ctrl_c_prints_one_line(sweep):
     assert _wait(lambda: _session(sweep.pid) == [], timeout=10), _session(sweep.pid)
     lines = [line for line in sweep.stderr.read().splitlines() if line.strip()]
     assert lines == ["wingviz: sweep stopped (Ctrl-C); nothing written"]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_ctrl_c_while_the_workers_start_prints_one_line(backend):
+    """A Ctrl-C the moment the pool's fork server is born (its imports and the workers'
+    start still to come, the first chunks' submission held until they have started): the
+    stop line alone, no traceback of a fork server or worker cut half started, nothing
+    left."""
+    proc = subprocess.Popen(_args(backend), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+    try:
+        # the CLI, the resource tracker, the fork server
+        assert _wait(lambda: len(_session(proc.pid)) >= 3, timeout=60), _session(proc.pid)
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode == 130, err[-2000:]
+        assert _wait(lambda: _session(proc.pid) == [], timeout=10), _session(proc.pid)
+        assert [line for line in err.splitlines() if line.strip()] == [
+            "wingviz: sweep stopped (Ctrl-C); nothing written"]
+    finally:
+        for pid in _session(proc.pid):
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+        proc.wait(timeout=10)
 
 
 @pytest.mark.parametrize("when", ["running", "starting"])

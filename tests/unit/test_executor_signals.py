@@ -1,8 +1,10 @@
-"""wingviz.cluster's signal handling (issue 15): a Ctrl-C or SIGTERM while a cluster starts
-is held, wherever it lands, and acted on when the start ends; the workers' forkserver is
-started so that what it forks never acts on SIGINT, and a Ctrl-C the moment it is born is
-not lost (it was, when the forkserver started with SIGINT ignored: the sweep then ran to its
-end, and the CLI test of a Ctrl-C during the start timed out on the full output pipe)."""
+"""The executors' signal handling (issues 11 and 15): a Ctrl-C or SIGTERM while workers start
+is held, wherever it lands, and acted on as the start ends (:func:`stops_held`); the fork
+server is started so that it and what it forks never act on SIGINT, and a Ctrl-C the moment
+it is born is not lost. (It was, when the Dask cluster's forkserver started with SIGINT
+ignored: the sweep ran to its end, and the CLI test of a Ctrl-C during the start timed out
+on its full output pipe. Without the block, a Ctrl-C while the local pool's fork server
+imported printed its traceback.)"""
 from __future__ import annotations
 
 import os
@@ -14,10 +16,7 @@ import time
 
 import pytest
 
-pytest.importorskip("distributed")
-
-from solver.studies.executor import Terminated, stopping_on_sigterm  # noqa: E402
-from wingviz import cluster  # noqa: E402
+from solver.studies.executor import _STOPS, Terminated, stopping_on_sigterm, stops_held
 
 
 def _from_another_thread(signum: int) -> None:
@@ -33,7 +32,7 @@ def test_a_ctrl_c_within_the_block_is_held_then_raised_as_it_ends():
     before = signal.getsignal(signal.SIGINT)
     reached_the_end = False
     with pytest.raises(KeyboardInterrupt):
-        with cluster._stops_held():
+        with stops_held():
             _from_another_thread(signal.SIGINT)
             reached_the_end = True
     assert reached_the_end
@@ -44,7 +43,7 @@ def test_a_sigterm_within_the_block_raises_terminated_as_it_ends():
     with stopping_on_sigterm():
         handler = signal.getsignal(signal.SIGTERM)
         with pytest.raises(Terminated):
-            with cluster._stops_held():
+            with stops_held():
                 os.kill(os.getpid(), signal.SIGTERM)
                 time.sleep(0.05)
         assert signal.getsignal(signal.SIGTERM) is handler
@@ -52,7 +51,7 @@ def test_a_sigterm_within_the_block_raises_terminated_as_it_ends():
 
 def test_the_first_stop_noted_is_the_one_acted_on():
     with stopping_on_sigterm(), pytest.raises(Terminated):
-        with cluster._stops_held():
+        with stops_held():
             os.kill(os.getpid(), signal.SIGTERM)
             time.sleep(0.05)
             os.kill(os.getpid(), signal.SIGINT)
@@ -60,17 +59,17 @@ def test_the_first_stop_noted_is_the_one_acted_on():
 
 
 def test_without_a_stop_the_block_ends_normally_and_the_handlers_are_back():
-    before = {s: signal.getsignal(s) for s in cluster._STOPS}
-    with cluster._stops_held():
+    before = {s: signal.getsignal(s) for s in _STOPS}
+    with stops_held():
         time.sleep(0.01)
-    assert {s: signal.getsignal(s) for s in cluster._STOPS} == before
+    assert {s: signal.getsignal(s) for s in _STOPS} == before
 
 
 def test_outside_the_main_thread_it_changes_nothing():
     seen = []
 
     def run():
-        with cluster._stops_held():
+        with stops_held():
             seen.append(signal.getsignal(signal.SIGINT))
 
     t = threading.Thread(target=run)
@@ -79,10 +78,17 @@ def test_outside_the_main_thread_it_changes_nothing():
     assert seen == [signal.getsignal(signal.SIGINT)]
 
 
+def _run(tmp_path, script: str) -> list[str]:
+    """``script`` in a fresh interpreter (its own fork server): its stdout's words."""
+    path = tmp_path / "script.py"
+    path.write_text(script)
+    return subprocess.run([sys.executable, str(path)], capture_output=True, text=True,
+                          timeout=120, check=True).stdout.split()
+
+
 FORKED_CHILD = """
-import multiprocessing, signal
-from wingviz import cluster
-from distributed.utils import get_mp_context
+import signal
+from solver.studies.executor import _context, start_fork_server_deaf_to_ctrl_c
 
 def sigint_state(queue):
     fields = dict(line.split(":", 1) for line in open("/proc/self/status") if ":" in line)
@@ -90,39 +96,33 @@ def sigint_state(queue):
     queue.put((bool(int(fields["SigBlk"], 16) & bit), bool(int(fields["SigIgn"], 16) & bit)))
 
 if __name__ == "__main__":
-    import dask
-    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
-        cluster._forkserver_deaf_to_ctrl_c()
-        ctx = get_mp_context()
-        queue = ctx.Queue()
-        child = ctx.Process(target=sigint_state, args=(queue,))
-        child.start()
-        print(*queue.get(timeout=60))
-        child.join(timeout=60)
+    ctx = _context()
+    start_fork_server_deaf_to_ctrl_c()
+    queue = ctx.Queue()
+    child = ctx.Process(target=sigint_state, args=(queue,))
+    child.start()
+    print(*queue.get(timeout=60))
+    child.join(timeout=60)
     print(signal.getsignal(signal.SIGINT) is signal.default_int_handler,
           signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, []))
 """
 
 
 @pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="needs /proc")
-def test_a_process_the_forkserver_forks_never_acts_on_sigint_and_this_one_still_does(tmp_path):
-    """Before any Dask code runs in it, a forked worker has SIGINT blocked (a Ctrl-C at the
+def test_a_process_the_fork_server_forks_never_acts_on_sigint_and_this_one_still_does(tmp_path):
+    """Before any of its own code runs, a forked worker has SIGINT blocked (a Ctrl-C at the
     terminal cannot stop it half started); the study's process has its handler back and
     SIGINT unblocked."""
-    script = tmp_path / "forked_child.py"
-    script.write_text(FORKED_CHILD)
-    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
-                         timeout=120, check=True).stdout.split()
-    blocked, ignored, handler_back, still_blocked = (word == "True" for word in out)
+    blocked, ignored, handler_back, still_blocked = (
+        word == "True" for word in _run(tmp_path, FORKED_CHILD))
     assert blocked or ignored
     assert handler_back and not still_blocked
 
 
-CTRL_C_AS_THE_FORKSERVER_IS_BORN = """
+CTRL_C_AS_THE_FORK_SERVER_IS_BORN = """
 import os, signal
 from multiprocessing import util
-import dask
-from wingviz import cluster
+from solver.studies.executor import _context, start_fork_server_deaf_to_ctrl_c, stops_held
 
 spawn = util.spawnv_passfds
 
@@ -133,19 +133,15 @@ def spawn_then_ctrl_c(path, args, passfds):
     return pid
 
 util.spawnv_passfds = spawn_then_ctrl_c
-with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
-    try:
-        with cluster._stops_held():
-            cluster._forkserver_deaf_to_ctrl_c()
-            print("held")
-    except KeyboardInterrupt:
-        print("acted on")
+_context()
+try:
+    with stops_held():
+        start_fork_server_deaf_to_ctrl_c()
+        print("held")
+except KeyboardInterrupt:
+    print("acted on")
 """
 
 
-def test_a_ctrl_c_the_moment_the_forkserver_is_born_is_held_not_lost(tmp_path):
-    script = tmp_path / "ctrl_c_at_birth.py"
-    script.write_text(CTRL_C_AS_THE_FORKSERVER_IS_BORN)
-    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
-                         timeout=120, check=True).stdout.split()
-    assert out == ["held", "acted", "on"]
+def test_a_ctrl_c_the_moment_the_fork_server_is_born_is_held_not_lost(tmp_path):
+    assert _run(tmp_path, CTRL_C_AS_THE_FORK_SERVER_IS_BORN) == ["held", "acted", "on"]
