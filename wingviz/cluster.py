@@ -63,12 +63,15 @@ def _run_chunk(task, chunk: Sequence[float]) -> Any:
 
 def dask_setup(worker) -> None:
     """Each worker of a cluster started here (this module is its ``preload``): one BLAS
-    thread, and Ctrl-C left to the study's process, which cancels and closes the cluster
-    (a terminal sends SIGINT to the whole process group)."""
+    thread; Ctrl-C left to the study's process, which cancels and closes the cluster (a
+    terminal sends SIGINT to the whole process group); and no error logs on the terminal
+    they share with it (a heartbeat cut as the cluster closes, say): the study reports each
+    failed point itself, and Dask retries what a lost connection or worker cost."""
     from solver.threads import limit_blas_threads
 
     limit_blas_threads()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    logging.disable(logging.ERROR)
 
 
 def _wingviz_version() -> str:

@@ -206,17 +206,17 @@ def pool_start_cost() -> float:
 
 
 def _stop(pool: ProcessPoolExecutor) -> None:
-    """End the workers now (not after their chunks), then drop the queued chunks. In that
-    order: a worker still starting, ended after the pool's queues, would fail to open them
-    and print a traceback."""
+    """Drop the queued chunks and end the running workers now (not after their chunks). In
+    that order: workers ended first break the pool, whose clean-up then closes its queue
+    under its feeder thread, which prints the error."""
     processes = list(getattr(pool, "_processes", {}).values())   # no public handle to them
+    pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         with contextlib.suppress(OSError, ValueError):
             process.terminate()
     for process in processes:
         with contextlib.suppress(OSError, ValueError, AssertionError):
             process.join(timeout=5.0)
-    pool.shutdown(wait=False, cancel_futures=True)
 
 
 _STOPS = (signal.SIGINT, signal.SIGTERM)

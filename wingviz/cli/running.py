@@ -3,7 +3,9 @@ a progress bar on stderr, recording a checkpoint when asked; Ctrl-C and SIGTERM 
 its workers), saying what was kept; failed points reported with exit code 1."""
 from __future__ import annotations
 
-from collections.abc import Callable
+import contextlib
+import logging
+from collections.abc import Callable, Iterator
 from typing import TypeVar
 
 from wingviz.cli.common import refuse, say
@@ -24,7 +26,7 @@ def run_with_progress(command: str, description: str, total: int, backend, check
     from solver.studies.executor import Terminated, stopping_on_sigterm
 
     try:
-        with stopping_on_sigterm(), backend as executor, Progress(
+        with stopping_on_sigterm(), backend as executor, quiet_after_a_stop(), Progress(
                 TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                 TimeElapsedColumn(), console=Console(stderr=True), transient=True) as bar:
             task = bar.add_task(description, total=total)
@@ -39,6 +41,20 @@ def run_with_progress(command: str, description: str, total: int, backend, check
     finally:
         if checkpoint is not None:
             checkpoint.close()
+
+
+@contextlib.contextmanager
+def quiet_after_a_stop() -> Iterator[None]:
+    """Within a backend's block (so before it is torn down): after a stop (Ctrl-C, SIGTERM)
+    the command only ends, with its stop line, so what the teardown logs is not shown (Dask
+    logs the errors of the operations the stop cut short, a scatter under way, say)."""
+    from solver.studies.executor import Terminated
+
+    try:
+        yield
+    except (KeyboardInterrupt, Terminated):
+        logging.disable(logging.CRITICAL)
+        raise
 
 
 def report_failures(failed: int, total: int, what: str, as_json: bool) -> None:
