@@ -1,5 +1,6 @@
 """A sweep with worker processes leaves nothing behind (issue 11, D14): its workers end when
-it is killed (SIGKILL included), SIGTERM stops the pool, Ctrl-C prints one line."""
+it is killed (SIGKILL included), SIGTERM stops the pool, Ctrl-C prints one line; the same
+for the optimiser's populations."""
 from __future__ import annotations
 
 import contextlib
@@ -108,6 +109,37 @@ def test_ctrl_c_prints_one_line(sweep):
     assert _wait(lambda: _session(sweep.pid) == [], timeout=10), _session(sweep.pid)
     lines = [line for line in sweep.stderr.read().splitlines() if line.strip()]
     assert lines == ["wingviz: sweep stopped (Ctrl-C); nothing written"]
+
+
+@pytest.mark.parametrize("stop, code, name", [(signal.SIGINT, 130, "Ctrl-C"),
+                                              (signal.SIGTERM, 143, "SIGTERM")])
+def test_optimize_stopped_on_its_workers_prints_one_line_and_writes_nothing(tmp_path, stop,
+                                                                            code, name):
+    """The optimiser's populations on 2 workers, stopped once they have started (Ctrl-C
+    to the group, as a terminal sends it; SIGTERM to the command): its one stop line, no
+    optimised wing written, no process left."""
+    out = tmp_path / "optimised.toml"
+    proc = subprocess.Popen([sys.executable, "-m", "wingviz", "optimize", "builtup_fsw",
+                             "--vary", "rotation", "--workers", "2", "--out", str(out)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        def started() -> bool:
+            others = [p for p in _session(proc.pid) if p != proc.pid]
+            return len(others) >= 4 and all(_ignores_sigint(p) for p in others)
+        assert _wait(started, timeout=60), _session(proc.pid)
+        (os.killpg if stop == signal.SIGINT else os.kill)(proc.pid, stop)
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode == code, err[-2000:]
+        assert _wait(lambda: _session(proc.pid) == [], timeout=10), _session(proc.pid)
+        assert [line for line in err.splitlines() if line.strip()] == [
+            f"wingviz: optimize stopped ({name}); nothing written"]
+        assert not out.exists()
+    finally:
+        for pid in _session(proc.pid):
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+        proc.wait(timeout=10)
 
 
 @pytest.mark.parametrize("backend", BACKENDS)

@@ -13,7 +13,7 @@ from wingviz.cli.common import (
     wing_path,
     workers_option,
 )
-from wingviz.cli.running import quiet_after_a_stop
+from wingviz.cli.running import quiet_after_a_stop, stopping
 
 VARY = ("rotation", "segment-angles", "ply-angles", "thicknesses")
 _VARY = typer.Option(..., "--vary", help="rotation, segment-angles, ply-angles or thicknesses "
@@ -214,7 +214,7 @@ def optimize(
     err_console = Console(stderr=True)
     labels = {"scan": "scan", "gradient": "gradient runs"}
     try:
-        with backend as executor, quiet_after_a_stop(), \
+        with stopping("optimize"), backend as executor, quiet_after_a_stop(), \
                 Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                          TimeElapsedColumn(), console=err_console, transient=True) as bar:
             tasks: dict[str, object] = {}

@@ -18,29 +18,42 @@ def run_with_progress(command: str, description: str, total: int, backend, check
     """``work(executor, progress, recorder)`` in the ``backend`` context (from
     :func:`~wingviz.cli.common.study_executor`) under a progress bar of ``total`` points;
     ``recorder`` gives ``checkpoint`` (opened beforehand by
-    :func:`~wingviz.cli.common.open_checkpoint`, or None), closed at the end. A stop
-    (Ctrl-C: exit 130, SIGTERM: 143) says that ``command`` stopped and what was kept."""
+    :func:`~wingviz.cli.common.open_checkpoint`, or None), closed at the end. A stop says
+    that ``command`` stopped and what was kept (:func:`stopping`)."""
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from solver.studies.executor import Terminated, stopping_on_sigterm
+    def kept() -> str:
+        return ("nothing written" if checkpoint is None else
+                f"the finished points are in {checkpoint.path}: --resume {checkpoint.path} continues")
 
     try:
-        with stopping_on_sigterm(), backend as executor, quiet_after_a_stop(), Progress(
+        with stopping(command, kept), backend as executor, quiet_after_a_stop(), Progress(
                 TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                 TimeElapsedColumn(), console=Console(stderr=True), transient=True) as bar:
             task = bar.add_task(description, total=total)
             return work(executor, lambda done, _total: bar.update(task, completed=done),
                         None if checkpoint is None else checkpoint.recorder)
-    except (KeyboardInterrupt, Terminated) as stop:
-        signal_name = "SIGTERM" if isinstance(stop, Terminated) else "Ctrl-C"
-        kept = ("nothing written" if checkpoint is None else
-                f"the finished points are in {checkpoint.path}: --resume {checkpoint.path} continues")
-        say(f"wingviz: {command} stopped ({signal_name}); {kept}", err=True)
-        raise SystemExit(143 if isinstance(stop, Terminated) else 130) from None
     finally:
         if checkpoint is not None:
             checkpoint.close()
+
+
+@contextlib.contextmanager
+def stopping(command: str, kept: Callable[[], str] = lambda: "nothing written"
+             ) -> Iterator[None]:
+    """The block with SIGTERM raising :class:`~solver.studies.executor.Terminated`; a stop
+    (Ctrl-C: exit 130, SIGTERM: 143), once the contexts within it have closed (the workers
+    ended), says on stderr that ``command`` stopped and ``kept()``: one line."""
+    from solver.studies.executor import Terminated, stopping_on_sigterm
+
+    try:
+        with stopping_on_sigterm():
+            yield
+    except (KeyboardInterrupt, Terminated) as stop:
+        signal_name = "SIGTERM" if isinstance(stop, Terminated) else "Ctrl-C"
+        say(f"wingviz: {command} stopped ({signal_name}); {kept()}", err=True)
+        raise SystemExit(143 if isinstance(stop, Terminated) else 130) from None
 
 
 @contextlib.contextmanager
