@@ -54,6 +54,28 @@ def _wait(predicate, timeout: float) -> bool:
     return predicate()
 
 
+@contextlib.contextmanager
+def _own_session(args: list[str], stdout=subprocess.DEVNULL):
+    """``args`` run in a session of its own (stderr piped, text), every process of it
+    killed after."""
+    proc = subprocess.Popen(args, stdout=stdout, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        yield proc
+    finally:
+        for pid in _session(proc.pid):
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+        proc.wait(timeout=10)
+
+
+def _workers_started(proc) -> bool:
+    """The CLI, the fork server, the resource tracker and two workers are up, each past its
+    initializer (which leaves Ctrl-C to the parent)."""
+    others = [p for p in _session(proc.pid) if p != proc.pid]
+    return len(others) >= 4 and all(_ignores_sigint(p) for p in others)
+
+
 BACKENDS = [
     "2-workers",
     pytest.param("default", marks=pytest.mark.skipif((os.cpu_count() or 1) < 2,
@@ -68,25 +90,13 @@ def _args(backend: str) -> list[str]:
 
 @pytest.fixture(params=BACKENDS)
 def sweep(request):
-    """A running sweep in its own session, once its workers have started (each past its
-    initializer, which leaves Ctrl-C to the parent: for the few milliseconds before it, a new
-    worker still has Python's own handler); killed after. On ``--workers 2``, or on the
-    default executor (which starts its pool after its first chunk and runs chunks itself
-    meanwhile)."""
-    proc = subprocess.Popen(_args(request.param), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True)
-    try:
-        # the CLI, the forkserver, the resource tracker and two workers
-        def started() -> bool:
-            others = [p for p in _session(proc.pid) if p != proc.pid]
-            return len(others) >= 4 and all(_ignores_sigint(p) for p in others)
-        assert _wait(started, timeout=60), _session(proc.pid)
+    """A running sweep in its own session, once its workers have started
+    (:func:`_workers_started`); killed after. On ``--workers 2``, or on the default executor
+    (which starts its pool after its first chunk and runs chunks itself meanwhile). A stop
+    while the workers start is :func:`test_ctrl_c_while_the_workers_start_prints_one_line`'s."""
+    with _own_session(_args(request.param)) as proc:
+        assert _wait(lambda: _workers_started(proc), timeout=60), _session(proc.pid)
         yield proc
-    finally:
-        for pid in _session(proc.pid):
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(pid, signal.SIGKILL)
-        proc.wait(timeout=10)
 
 
 def test_sigkill_of_the_sweep_ends_its_workers(sweep):
@@ -119,15 +129,9 @@ def test_optimize_stopped_on_its_workers_prints_one_line_and_writes_nothing(tmp_
     to the group, as a terminal sends it; SIGTERM to the command): its one stop line, no
     optimised wing written, no process left."""
     out = tmp_path / "optimised.toml"
-    proc = subprocess.Popen([sys.executable, "-m", "wingviz", "optimize", "builtup_fsw",
-                             "--vary", "rotation", "--workers", "2", "--out", str(out)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
-    try:
-        def started() -> bool:
-            others = [p for p in _session(proc.pid) if p != proc.pid]
-            return len(others) >= 4 and all(_ignores_sigint(p) for p in others)
-        assert _wait(started, timeout=60), _session(proc.pid)
+    with _own_session([sys.executable, "-m", "wingviz", "optimize", "builtup_fsw", "--vary",
+                       "rotation", "--workers", "2", "--out", str(out)]) as proc:
+        assert _wait(lambda: _workers_started(proc), timeout=60), _session(proc.pid)
         (os.killpg if stop == signal.SIGINT else os.kill)(proc.pid, stop)
         _, err = proc.communicate(timeout=60)
         assert proc.returncode == code, err[-2000:]
@@ -135,11 +139,6 @@ def test_optimize_stopped_on_its_workers_prints_one_line_and_writes_nothing(tmp_
         assert [line for line in err.splitlines() if line.strip()] == [
             f"wingviz: optimize stopped ({name}); nothing written"]
         assert not out.exists()
-    finally:
-        for pid in _session(proc.pid):
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(pid, signal.SIGKILL)
-        proc.wait(timeout=10)
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -148,9 +147,7 @@ def test_ctrl_c_while_the_workers_start_prints_one_line(backend):
     start still to come, the first chunks' submission held until they have started): the
     stop line alone, no traceback of a fork server or worker cut half started, nothing
     left."""
-    proc = subprocess.Popen(_args(backend), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True)
-    try:
+    with _own_session(_args(backend)) as proc:
         # the CLI, the resource tracker, the fork server
         assert _wait(lambda: len(_session(proc.pid)) >= 3, timeout=60), _session(proc.pid)
         os.killpg(proc.pid, signal.SIGINT)
@@ -159,11 +156,6 @@ def test_ctrl_c_while_the_workers_start_prints_one_line(backend):
         assert _wait(lambda: _session(proc.pid) == [], timeout=10), _session(proc.pid)
         assert [line for line in err.splitlines() if line.strip()] == [
             "wingviz: sweep stopped (Ctrl-C); nothing written"]
-    finally:
-        for pid in _session(proc.pid):
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(pid, signal.SIGKILL)
-        proc.wait(timeout=10)
 
 
 @pytest.mark.parametrize("when", ["running", "starting"])
@@ -174,9 +166,7 @@ def test_ctrl_c_stops_a_sweep_on_a_dask_local_cluster_and_ends_its_workers(when)
     started)."""
     pytest.importorskip("distributed")
     args = [a if a != "--workers" else "--dask-local" for a in SWEEP]
-    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
-    try:
+    with _own_session(args, stdout=subprocess.PIPE) as proc:
         if when == "running":     # the cluster's line: it has started, the tasks are going
             first = []
             reader = threading.Thread(target=lambda: first.append(proc.stderr.readline()),
@@ -197,8 +187,3 @@ def test_ctrl_c_stops_a_sweep_on_a_dask_local_cluster_and_ends_its_workers(when)
                  if line.strip() and not line.startswith("Dask scheduler tcp://127.0.0.1:")]
         assert lines == ["wingviz: sweep stopped (Ctrl-C); nothing written"]
         assert out == ""
-    finally:
-        for pid in _session(proc.pid):
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(pid, signal.SIGKILL)
-        proc.wait(timeout=10)
