@@ -221,9 +221,8 @@ def int_list(text: str, option: str) -> list[int]:
 SCHEDULER_ENV = "WINGVIZ_SCHEDULER"
 """The environment variable naming a Dask scheduler (as ``--scheduler`` does)."""
 
-def workers_option(default: str = "every CPU, once the first points show they pay"):
-    """The ``--workers`` option, its default described by ``default``."""
-    return typer.Option(None, "--workers", help=f"Local processes to use (default: {default}).")
+WORKERS_OPTION = typer.Option(None, "--workers", help="Local processes to use (default: every "
+                              "CPU, once the first points show they pay).")
 
 SCHEDULER_OPTION = typer.Option(None, "--scheduler", metavar="tcp://HOST:PORT",
                                 help="Run on the Dask cluster of this scheduler (default: "

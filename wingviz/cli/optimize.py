@@ -7,11 +7,11 @@ import typer
 from wingviz.cli.common import (
     DASK_LOCAL_OPTION,
     SCHEDULER_OPTION,
+    WORKERS_OPTION,
     app,
     refuse,
     study_executor,
     wing_path,
-    workers_option,
 )
 from wingviz.cli.running import quiet_after_a_stop, stopping
 
@@ -133,7 +133,7 @@ def optimize(
                                      "16 otherwise)."),
     starts: int = typer.Option(3, "--starts", help="Gradient runs from the best scan points."),
     max_iterations: int = typer.Option(100, "--max-iterations", help="SLSQP iterations per run."),
-    workers: int = workers_option(),
+    workers: int = WORKERS_OPTION,
     scheduler: str = SCHEDULER_OPTION,
     dask_local: int = DASK_LOCAL_OPTION,
     out: str = typer.Option(..., "--out", help="The optimised wing, a new TOML file."),

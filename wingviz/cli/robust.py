@@ -9,6 +9,7 @@ from wingviz.cli.common import (
     DASK_LOCAL_OPTION,
     RESUME_OPTION,
     SCHEDULER_OPTION,
+    WORKERS_OPTION,
     command,
     counted,
     load_wing,
@@ -21,7 +22,6 @@ from wingviz.cli.common import (
     study_executor,
     wing_path,
     with_notes,
-    workers_option,
 )
 from wingviz.cli.running import csv_folder, report, report_failures, run_with_progress, study_csv
 
@@ -118,7 +118,7 @@ def robust(
     csv_path: str = typer.Option(None, "--csv", help="Also write every sample to this CSV file."),
     plot: str = typer.Option(None, "--plot",
                              help="Also draw the histograms of V_d and V_f (.png, .svg or .pdf)."),
-    workers: int = workers_option(),
+    workers: int = WORKERS_OPTION,
     scheduler: str = SCHEDULER_OPTION,
     dask_local: int = DASK_LOCAL_OPTION,
     checkpoint: str = CHECKPOINT_OPTION,

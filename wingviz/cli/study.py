@@ -9,6 +9,7 @@ from wingviz.cli.common import (
     DASK_LOCAL_OPTION,
     RESUME_OPTION,
     SCHEDULER_OPTION,
+    WORKERS_OPTION,
     command,
     int_list,
     load_wing,
@@ -20,7 +21,6 @@ from wingviz.cli.common import (
     study_executor,
     wing_path,
     with_notes,
-    workers_option,
 )
 from wingviz.cli.running import csv_folder, report, report_failures, run_with_progress, study_csv
 
@@ -157,7 +157,7 @@ def sweep(
     csv_path: str = typer.Option(None, "--csv", help="Also write the points to this CSV file."),
     plot: str = typer.Option(None, "--plot", help="Also plot the speeds against the parameter "
                                                   "(.png, .svg or .pdf)."),
-    workers: int = workers_option(),
+    workers: int = WORKERS_OPTION,
     scheduler: str = SCHEDULER_OPTION,
     dask_local: int = DASK_LOCAL_OPTION,
     checkpoint: str = CHECKPOINT_OPTION,
