@@ -52,9 +52,14 @@ class Strips:
         """k_loc = k (b / b_ref) / cos Λ for wing reduced frequencies ``k`` (any shape) ->
         (*k.shape, ns); ValueError unless every k is finite and > 0."""
         k = np.asarray(k, dtype=float)
-        if not np.all(k > 0) or not np.all(np.isfinite(k)):
+        if k.size and not (k.min() > 0 and k.max() < np.inf):      # NaN fails the first
             raise ValueError("strip coefficients: reduced frequencies must be finite and > 0")
-        return k[..., None] * (self.b / self.b_ref / np.cos(self.sweep))
+        return k[..., None] * self.k_factor
+
+    @cached_property
+    def k_factor(self) -> np.ndarray:
+        """(b / b_ref) / cos Λ (ns,): a strip's reduced frequency over the wing's."""
+        return self.b / self.b_ref / np.cos(self.sweep)
 
     @cached_property
     def weights(self) -> np.ndarray:
@@ -131,7 +136,8 @@ def modal_rows(model: Model, st: Strips, phi: np.ndarray) -> np.ndarray:
 CHUNK_ENTRIES = 500_000
 """Complex entries (8 MB) of the per-strip modal loads held at once when Q(k) is evaluated."""
 GROUPED_BYTES = 64 * 2**20
-"""The most memory [bytes] the per-group modal products may take (8 G m² doubles)."""
+"""The most memory [bytes] the per-group modal products may take (8 G m² doubles, and 5 G m²
+complex with the coefficients' weights folded in)."""
 
 _STRIP_FIELDS = ("weight", "b", "a", "a_c", "lift_slope", "sweep", "element")
 
@@ -170,23 +176,25 @@ class ModalStrips:
     c_j(k)_s (test_j)_sa (row_j)_sb, test_j the w row for the four lift coefficients and the
     τ row for the four moment ones. Strips with equal (b, a, a_c, c_lα, Λ) share their
     coefficients (a uniform segment: one group), so when the groups are few the k-independent
-    products P_gj = Σ_{s in g} w_s test_j row_jᵀ (G, 8, m, m) are formed once and
-    Q(k) = Σ_gj c_j(k)_g P_gj is one small product. Otherwise (tapered or Weissinger strips)
-    the strip loads Σ_j c_j(k)_s (row_j)_sb of every k are tested with the weighted rows
-    (:func:`_generalized`: two matrix products), in chunks of k: memory O(ns m), never
-    O(ns m²).
+    products P_gj = Σ_{s in g} w_s test_j row_jᵀ (G, 8, m, m) are formed once, and with
+    the coefficients' weights on their basis functions of k folded in (c_j = Σ_t w_jt
+    basis_t(k)), Q(k) = Σ_gt basis_t(k_g) Σ_j w_jtg P_gj is one small product. Otherwise
+    (tapered or Weissinger strips) the strip loads Σ_j c_j(k)_s (row_j)_sb of every k are
+    tested with the weighted rows (:func:`_generalized`: two matrix products), in chunks of
+    k: memory O(ns m), never O(ns m²).
     """
 
     strips: Strips
     rows: np.ndarray
-    _groups: tuple[Strips, np.ndarray] | None = field(init=False, default=None, repr=False)
+    _groups: tuple[Strips, np.ndarray, np.ndarray] | None = field(init=False, default=None,
+                                                                  repr=False)
 
     def __post_init__(self) -> None:
         st, (_, ns, m) = self.strips, self.rows.shape
         params = np.column_stack([st.b, st.a, st.a_c, st.lift_slope, st.sweep])
         _, first, group = np.unique(params, axis=0, return_index=True, return_inverse=True)
         n = len(first)
-        if n >= ns or 8 * n * m * m * 8 > GROUPED_BYTES:
+        if n >= ns or (8 + 2 * 5) * n * m * m * 8 > GROUPED_BYTES:   # P and its complex fold
             return
         group = group.ravel()
         P = np.zeros((n, 8, m, m))
@@ -198,7 +206,8 @@ class ModalStrips:
                 P[g, j] = test[inside].T @ trial[inside]
         reps = replace(st, shape=st.shape[:, first],
                        **{name: getattr(st, name)[first] for name in _STRIP_FIELDS})
-        object.__setattr__(self, "_groups", (reps, P.reshape(8 * n, m * m)))
+        on_basis = np.einsum("jtg,gjab->gtab", reps.weights, P).reshape(5 * n, m * m)
+        object.__setattr__(self, "_groups", (reps, P.reshape(8 * n, m * m), on_basis))
 
     def blocks(self) -> tuple[np.ndarray, np.ndarray]:
         """R (ns, 2m, 8) and the weighted T (m, 2 ns) of :func:`_blocks`."""
@@ -216,8 +225,8 @@ class ModalStrips:
         k = np.atleast_1d(np.asarray(k, dtype=float))
         alone = np.zeros(1, dtype=int)
         if self._groups is not None:
-            reps, P = self._groups
-            return _grouped(reps, P[None], alone, k[None])[0]
+            reps, _, on_basis = self._groups
+            return _grouped(reps, on_basis[None], alone, k[None])[0]
         R, T = self.basis_blocks()
         return _unsteady(self.strips, R[None], T[None], alone, k[None])[0]
 
@@ -234,8 +243,8 @@ class ModalStrips:
         groups = [f._groups for f in forces if f._groups is not None]
         if len(groups) == len(forces):
             reps = groups[0][0]                         # the groups are the strips': shared
-            P = np.stack([g[1] for g in groups])                          # (d, G 8, m m)
-            return lambda design, k: _grouped(reps, P, design, k)
+            on_basis = np.stack([g[2] for g in groups])                   # (d, G 5, m m)
+            return lambda design, k: _grouped(reps, on_basis, design, k)
         blocks = [f.basis_blocks() for f in forces]
         R = np.stack([b[0] for b in blocks])                               # (d, ns, 2m, 5)
         T = np.stack([b[1] for b in blocks])                               # (d, m, 2 ns)
@@ -245,22 +254,22 @@ class ModalStrips:
         """Q(0) (m, m) per unit dynamic pressure."""
         m = self.rows.shape[2]
         if self._groups is not None:
-            reps, P = self._groups
+            reps, P, _ = self._groups
             return 2.0 * (reps.steady_coefficients().T.reshape(-1) @ P).reshape(m, m)
         R, T = self.blocks()
         coeff = self.strips.steady_coefficients().T[None, :, :, None]      # (1, ns, 8, 1)
         return 2.0 * _generalized(R[None], T[None], coeff)[0, 0]
 
 
-def _grouped(reps: Strips, P: np.ndarray, design: np.ndarray, k: np.ndarray) -> np.ndarray:
+def _grouped(reps: Strips, on_basis: np.ndarray, design: np.ndarray, k: np.ndarray) -> np.ndarray:
     """Q (c, p, m, m) of the modal bases ``design`` (c,) whose strips fall in the groups of
-    ``reps`` (one strip each), from their products P (d, G 8, m m), at their wing reduced
-    frequencies ``k`` (c, p): Σ_gj c_j(k)_g P_gj, one small product."""
+    ``reps`` (one strip each), from their products with the coefficients' weights folded in,
+    ``on_basis`` (d, G 5, m m) (Σ_j w_jtg P_gj), at their wing reduced frequencies ``k``
+    (c, p): Σ_gt basis_t(k_g) on_basis_gt, one small product."""
     c, p = k.shape
-    m = math.isqrt(P.shape[-1])
-    coeff = np.moveaxis(reps.coefficients(k.ravel()), 0, -1).reshape(c, p, -1)   # (c, p, G 8)
-    Pd = P[design]
-    Q = np.matmul(coeff.real, Pd) + 1j * np.matmul(coeff.imag, Pd)
+    m = math.isqrt(on_basis.shape[-1])
+    basis = theory.coefficient_basis(reps.local_reduced_frequency(k), axis=-1)   # (c, p, G, 5)
+    Q = basis.reshape(c, p, -1) @ on_basis[design]
     return (2.0 * (k / reps.b_ref) ** 2)[..., None, None] * Q.reshape(c, p, m, m)
 
 

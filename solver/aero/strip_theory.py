@@ -39,16 +39,23 @@ def theodorsen(k) -> np.ndarray:
     faster than the complex Hankel routine).
     """
     k = np.asarray(k, dtype=float)
-    if np.any(np.isnan(k)):
+    lo, hi = (k.min(), k.max()) if k.size else (1.0, 1.0)
+    if np.isnan(lo):
         raise ValueError("theodorsen: reduced frequency k is NaN")
-    if np.any(k < 0):
-        raise ValueError(f"theodorsen: reduced frequency k must be >= 0, got min {k.min()!r}")
+    if lo < 0:
+        raise ValueError(f"theodorsen: reduced frequency k must be >= 0, got min {lo!r}")
+    if lo >= _K_TINY and hi < np.inf:                # every k regular: the solvers' case
+        return _regular_theodorsen(k)
     regular = (k >= _K_TINY) & np.isfinite(k)
-    kr = np.where(regular, k, 1.0)
-    h0 = j0(kr) - 1j * y0(kr)
-    h1 = j1(kr) - 1j * y1(kr)
-    c = 1.0 / (1.0 + 1j * h0 / h1)
+    c = _regular_theodorsen(np.where(regular, k, 1.0))
     return np.where(regular, c, np.where(np.isinf(k), 0.5 + 0j, 1.0 + 0j))
+
+
+def _regular_theodorsen(k: np.ndarray) -> np.ndarray:
+    """C(k) of finite k >= _K_TINY: 1 / (1 + i H0/H1)."""
+    h0 = j0(k) - 1j * y0(k)
+    h1 = j1(k) - 1j * y1(k)
+    return 1.0 / (1.0 + 1j * h0 / h1)
 
 
 def downwash_point(a_c, lift_slope) -> np.ndarray:
@@ -133,10 +140,18 @@ def coefficient_weights(b, a, a_c, cla, sweep) -> np.ndarray:
 def coefficient_basis(k, axis: int = 0) -> np.ndarray:
     """The functions :data:`COEFFICIENT_BASIS` (5 along ``axis``), complex, of reduced
     frequencies ``k`` > 0 (finite, any shape)."""
-    u = 1.0 / np.asarray(k, dtype=float)
-    c = theodorsen(k)
-    return np.stack(np.broadcast_arrays(1.0 + 0j, u + 0j, u * u + 0j, c * u, c * u * u),
-                    axis=axis)
+    k = np.asarray(k, dtype=float)
+    u = 1.0 / k
+    cu = theodorsen(k) * u
+    axis = axis % (k.ndim + 1)
+    out = np.empty(k.shape[:axis] + (5,) + k.shape[axis:], dtype=complex)
+    at = (slice(None),) * axis
+    out[at + (0,)] = 1.0
+    out[at + (1,)] = u
+    out[at + (2,)] = u * u
+    out[at + (3,)] = cu
+    out[at + (4,)] = cu * u
+    return out
 
 
 def checked_strip_coefficients(k, b, a, a_c, cla, sweep) -> np.ndarray:

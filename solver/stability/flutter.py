@@ -16,7 +16,7 @@ Branches are followed by eigenvector correlation (MAC), not by sorting.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 from scipy.optimize import brentq, linear_sum_assignment
@@ -213,8 +213,12 @@ def _vg_state(lam: np.ndarray, k, b_ref):
 GRID_POINTS = 56
 """Reduced frequencies of the V-g grid where crossings can be (about a third of the 200 the
 method used before its crossings and humps were refined by root-finding and maximisation)."""
-TAIL_POINTS = 8
-"""More below them, down to V-g's k -> 0 limit (the divergence branch's speed)."""
+TAIL_POINTS = 1
+"""More below them, down to V-g's k -> 0 limit (the divergence branch's speed). One is
+enough: below the grid every branch at a speed up to v_max has fallen below SLOW_BRANCH of
+the lowest natural frequency, where no crossing, maximum or unclear match counts, so the
+limit needs only its own eigen-set (eight, as before, gave the same answers on every sample
+wing and every design of the default wing's rotation study)."""
 
 
 def reduced_frequency_grid(omega: np.ndarray, b_ref: float, v_max: float,
@@ -223,7 +227,7 @@ def reduced_frequency_grid(omega: np.ndarray, b_ref: float, v_max: float,
     mode (0.5 % of ``v_max``) down to where every branch at ``v_max`` has fallen below
     SLOW_BRANCH of the lowest natural frequency (no flutter crossing lies lower), then
     :data:`TAIL_POINTS` more to far below the slowest branch at ``v_max`` (the V-g k -> 0
-    limit). ``count`` points log-spaced over the whole range instead, if given."""
+    limit: the last point). ``count`` points log-spaced over the whole range instead, if given."""
     k_hi = omega.max() * b_ref / (0.005 * v_max)
     k_lo = min(1e-4, 0.01 * omega.min() * b_ref / v_max)
     if count is not None:
@@ -236,8 +240,10 @@ def reduced_frequency_grid(omega: np.ndarray, b_ref: float, v_max: float,
 MAC_CLEAR = 0.97
 """Two successive V-g eigen-sets whose best correlations all reach this match unambiguously;
 where one does not (modes veering or crossing between grid points), the branches are
-followed through :data:`SUB_POINTS` more sets between them."""
+followed through more sets between them (:func:`_between`)."""
 SUB_POINTS = 3
+"""The sets an unclear interval is followed through where its middle set alone leaves a half
+of it unclear."""
 
 
 def _steps(corr: np.ndarray) -> np.ndarray:
@@ -256,68 +262,102 @@ def _correlations(vec: np.ndarray) -> np.ndarray:
     return np.abs(np.swapaxes(unit[..., :-1, :, :], -1, -2).conj() @ unit[..., 1:, :, :]) ** 2
 
 
+def _unclear(p: VgProblem, design: np.ndarray, k: np.ndarray, lam: np.ndarray,
+             corr: np.ndarray) -> np.ndarray:
+    """Whether the match of each set (c, s) of ``design`` (c,) at ``k`` (c, s), λ (c, s, m),
+    to the next one (correlations (c, s, m, m)) is unclear: a best correlation below
+    MAC_CLEAR on a branch that can matter there (a speed up to v_max, a frequency not below
+    SLOW_BRANCH of the lowest natural one: a swap beyond v_max or on the divergence branch's
+    tail changes no crossing, maximum or limit)."""
+    re = lam.real
+    w = np.where(re > 0, 1.0 / np.sqrt(np.where(re > 0, re, 1.0)), 0.0)
+    matters = ((w * p.b_ref[design, None, None] / k[..., None] <= p.v_max[design, None, None])
+               & (w >= SLOW_BRANCH * p.omega[design].min(axis=1)[:, None, None]))
+    return np.any((np.max(corr, axis=-1) < MAC_CLEAR) & matters, axis=-1)
+
+
+def _between(p: VgProblem, k: np.ndarray, lam: np.ndarray, vec: np.ndarray, d: np.ndarray,
+             i: np.ndarray) -> tuple[_SubSets, ...]:
+    """The sets inside the unclear intervals from grid point i to i + 1 of design d (grid
+    sets λ (d, nk, m), vectors (d, nk, m, m) at ``k`` (d, nk)): each interval's middle set
+    (ln k), and where that leaves a half of the interval unclear (:func:`_unclear`) the
+    SUB_POINTS log-spaced sets that include it. One group of each count, in raw order."""
+    if not len(d):
+        return ()
+    ks = np.geomspace(k[d, i], k[d, i + 1], SUB_POINTS + 2, axis=1)[:, 1:-1]   # (c, SUB)
+    mid = SUB_POINTS // 2
+    mid_lam, mid_vec = p.eig(d, ks[:, mid:mid + 1])
+    halves = _correlations(np.concatenate([vec[d, i][:, None], mid_vec,
+                                           vec[d, i + 1][:, None]], axis=1))   # (c, 2, m, m)
+    still = _unclear(p, d, np.stack([k[d, i], ks[:, mid]], axis=1),
+                     np.concatenate([lam[d, i][:, None], mid_lam], axis=1), halves).any(axis=1)
+    ok = ~still
+    groups = [_SubSets(d[ok], i[ok], ks[ok, mid:mid + 1], mid_lam[ok], mid_vec[ok])]
+    s = np.flatnonzero(still)
+    if len(s):
+        rest = [j for j in range(SUB_POINTS) if j != mid]
+        more_lam, more_vec = p.eig(d[s], ks[s][:, rest])
+        sub_lam = np.insert(more_lam, mid, mid_lam[s, 0], axis=1)
+        sub_vec = np.insert(more_vec, mid, mid_vec[s, 0], axis=1)
+        groups.append(_SubSets(d[s], i[s], ks[s], sub_lam, sub_vec))
+    return tuple(g for g in groups if len(g.design))
+
+
+def _through(vec: np.ndarray, sub: _SubSets) -> tuple[np.ndarray, _SubSets]:
+    """The raw-to-raw maps (c, m) from each of ``sub``'s grid sets (``vec`` (d, nk, m, m)) to
+    the next through its sets between them, and those sets in the order of the raw set at
+    the interval's start."""
+    d, i = sub.design, sub.index
+    chain = np.concatenate([vec[d, i][:, None], sub.vec, vec[d, i + 1][:, None]], axis=1)
+    fine = _steps(_correlations(chain))                                # (c, s + 1, m)
+    comp = fine[:, 0]
+    maps = []
+    for s in range(1, fine.shape[1]):
+        maps.append(comp)
+        comp = np.take_along_axis(fine[:, s], comp, axis=1)
+    return comp, sub.permuted(np.stack(maps, axis=1))
+
+
 def _follow(p: VgProblem, k: np.ndarray, lam: np.ndarray, vec: np.ndarray
-            ) -> tuple[np.ndarray, _SubSets]:
+            ) -> tuple[np.ndarray, tuple[_SubSets, ...]]:
     """Branch order (d, nk, m) of the V-g eigen-sets of d designs (d, nk, m), (d, nk, m, m)
-    at ``k`` (d, nk): each set is matched to the next by MAC (:func:`_steps`; through
-    SUB_POINTS more sets where the match of a set at a speed up to v_max is not clear,
-    :data:`MAC_CLEAR`) and the raw-to-raw
-    maps are composed from the first set, ordered by frequency."""
+    at ``k`` (d, nk): each set is matched to the next by MAC (:func:`_steps`; through the
+    sets of :func:`_between` where the match is unclear, :func:`_unclear`), and the raw-to-raw
+    maps are composed from the first set, ordered by frequency. Also the sets between, in
+    branch order."""
     corr = _correlations(vec)                                          # (d, nk-1, m, m)
     raw = _steps(corr)
-    # unclear where a set that can matter (a speed up to v_max, a frequency not below
-    # SLOW_BRANCH of the lowest natural one) has no clear match: a swap beyond v_max or on
-    # the divergence branch's tail changes no crossing, maximum or limit
-    re = lam[:, :-1].real
-    w = np.where(re > 0, 1.0 / np.sqrt(np.where(re > 0, re, 1.0)), 0.0)
-    matters = ((w * p.b_ref[:, None, None] / k[:, :-1, None] <= p.v_max[:, None, None])
-               & (w >= SLOW_BRANCH * p.omega.min(axis=1)[:, None, None]))
-    unclear = np.any((np.max(corr, axis=3) < MAC_CLEAR) & matters, axis=2)
-    d, i = np.nonzero(unclear)
-    m = lam.shape[2]
-    sub = np.zeros((0, SUB_POINTS))
-    sub_lam = np.zeros((0, SUB_POINTS, m), complex)
-    sub_vec = np.zeros((0, SUB_POINTS, m, m), complex)
-    if len(d):
-        sub = np.geomspace(k[d, i], k[d, i + 1], SUB_POINTS + 2, axis=1)[:, 1:-1]
-        sub_lam, sub_vec = p.eig(d, sub)
-        chain = np.concatenate([vec[d, i][:, None], sub_vec, vec[d, i + 1][:, None]], axis=1)
-        fine = _steps(_correlations(chain))                            # (c, SUB + 1, m)
-        comp = fine[:, 0]
-        maps = []
-        for s in range(1, fine.shape[1]):
-            maps.append(comp)
-            comp = np.take_along_axis(fine[:, s], comp, axis=1)
-        raw[d, i] = comp
-        # the sub-sets in the order of the raw set at grid point i
-        at = np.stack(maps, axis=1)                                    # (c, SUB, m)
-        sub_lam = np.take_along_axis(sub_lam, at, axis=2)
-        sub_vec = np.take_along_axis(sub_vec, at[:, :, None, :], axis=3)
+    nd = len(k)
+    d, i = np.nonzero(_unclear(p, np.arange(nd), k[:, :-1], lam[:, :-1], corr))
+    groups = []
+    for sub in _between(p, k, lam, vec, d, i):
+        raw[sub.design, sub.index], sub = _through(vec, sub)
+        groups.append(sub)
     order = np.argsort(-lam[:, 0].real, axis=1)
     orders = np.empty(lam.shape, dtype=order.dtype)
     orders[:, 0] = order
-    rows = np.arange(len(order))[:, None]
+    rows = np.arange(nd)[:, None]
     for n in range(raw.shape[1]):
         order = raw[:, n][rows, order]
         orders[:, n + 1] = order
-    if len(d):                                                         # into branch order
-        o = orders[d, i]
-        sub_lam = np.take_along_axis(sub_lam, o[:, None, :], axis=2)
-        sub_vec = np.take_along_axis(sub_vec, o[:, None, None, :], axis=3)
-    return orders, _SubSets(d, i, sub, sub_lam, sub_vec)
+    return orders, tuple(g.permuted(orders[g.design, g.index][:, None, :]) for g in groups)
 
 
 @dataclass(frozen=True)
 class _SubSets:
-    """The SUB_POINTS eigen-sets inside the unclear grid intervals (design ``design``, from
-    grid point ``index`` to the next) at ``k`` (c, s), in branch order: λ (c, s, m),
-    vectors (c, s, m, m)."""
+    """Eigen-sets inside unclear grid intervals (design ``design``, from grid point
+    ``index`` to the next) at ``k`` (c, s): λ (c, s, m), vectors (c, s, m, m)."""
 
     design: np.ndarray
     index: np.ndarray
     k: np.ndarray
     lam: np.ndarray
     vec: np.ndarray
+
+    def permuted(self, at: np.ndarray) -> _SubSets:
+        """The sets with their eigenpairs reordered by ``at`` (c, s or 1, m)."""
+        return replace(self, lam=np.take_along_axis(self.lam, at, axis=2),
+                       vec=np.take_along_axis(self.vec, at[:, :, None, :], axis=3))
 
 
 def _pick(lam: np.ndarray, vec: np.ndarray, refs: np.ndarray):
@@ -577,20 +617,19 @@ def vg_many(omega: Sequence[np.ndarray], Q: Sequence[AeroFn], density: Sequence[
 
 
 def _maxima(p: VgProblem, k: np.ndarray, g: np.ndarray, w: np.ndarray, V: np.ndarray,
-            vec: np.ndarray, subsets: _SubSets) -> _Maxima:
+            vec: np.ndarray, subsets: tuple[_SubSets, ...]) -> _Maxima:
     """Every interior local maximum of g along each tracked branch (d, nk, m) at speeds up
     to the design's ``v_max`` and frequencies at least SLOW_BRANCH of the branch's natural
     frequency, among the grid points and the sub-sets of the unclear intervals, each
     against its nearest samples (not yet refined: :func:`_refine_maxima`)."""
-    t = subsets
-    ws, gs, Vs = _vg_state(t.lam, t.k[:, :, None], p.b_ref[t.design, None, None])
+    states = [_vg_state(t.lam, t.k[:, :, None], p.b_ref[t.design, None, None]) for t in subsets]
     # each grid point's nearest samples in k: the grid's neighbours, or the sub-sets of an
     # unclear interval next to it
     left, right = np.full(g.shape, np.nan), np.full(g.shape, np.nan)
     k_left, k_right = np.full(k.shape, np.nan), np.full(k.shape, np.nan)
     left[:, 1:], k_left[:, 1:] = g[:, :-1], k[:, :-1]
     right[:, :-1], k_right[:, :-1] = g[:, 1:], k[:, 1:]
-    if len(t.design):
+    for t, (_, gs, _) in zip(subsets, states):
         right[t.design, t.index], k_right[t.design, t.index] = gs[:, 0], t.k[:, 0]
         left[t.design, t.index + 1], k_left[t.design, t.index + 1] = gs[:, -1], t.k[:, -1]
     with np.errstate(invalid="ignore"):
@@ -598,12 +637,13 @@ def _maxima(p: VgProblem, k: np.ndarray, g: np.ndarray, w: np.ndarray, V: np.nda
                 & (g > left) & (g >= right) & (V <= p.v_max[:, None, None])
                 & (w >= SLOW_BRANCH * p.omega[:, None, :]))
     d, i, j = np.nonzero(peak)
-    refs = vec[d, i, :, j].T
-    # k falls along a V-g branch: the bracket runs from the right neighbour to the left
-    x1, x2, x3 = np.log(k_right[d, i]), np.log(k[d, i]), np.log(k_left[d, i])
-    sampled, g1, g3 = g[d, i, j], right[d, i, j], left[d, i, j]
-    index = i
-    if len(t.design):                  # and the maxima among an unclear interval's sub-sets
+    on_grid = len(d)
+    # k falls along a V-g branch: the bracket runs from the right neighbour to the left;
+    # per maximum: design, branch, grid index, x1 < x2 < x3 (ln k), g there
+    parts = [(d, j, i, np.log(k_right[d, i]), np.log(k[d, i]), np.log(k_left[d, i]),
+              g[d, i, j], right[d, i, j], left[d, i, j])]
+    refs = [vec[d, i, :, j].T]
+    for t, (ws, gs, Vs) in zip(subsets, states):   # and the maxima among the sub-sets
         seq = np.concatenate([g[t.design, t.index][:, None], gs,
                               g[t.design, t.index + 1][:, None]], axis=1)   # (c, s + 2, m)
         with np.errstate(invalid="ignore"):
@@ -612,22 +652,17 @@ def _maxima(p: VgProblem, k: np.ndarray, g: np.ndarray, w: np.ndarray, V: np.nda
                      & (Vs <= p.v_max[t.design, None, None])
                      & (ws >= SLOW_BRANCH * p.omega[t.design, None, :]))
         c_, s_, j_ = np.nonzero(inner)
-        full = np.concatenate([k[t.design, t.index][:, None], t.k,
-                               k[t.design, t.index + 1][:, None]], axis=1)  # (c, s + 2)
-        d = np.concatenate([d, t.design[c_]])
-        j = np.concatenate([j, j_])
-        index = np.concatenate([index, t.index[c_]])
-        x1 = np.concatenate([x1, np.log(full[c_, s_ + 2])])
-        x2 = np.concatenate([x2, np.log(full[c_, s_ + 1])])
-        x3 = np.concatenate([x3, np.log(full[c_, s_])])
-        sampled = np.concatenate([sampled, gs[c_, s_, j_]])
-        g1 = np.concatenate([g1, seq[c_, s_ + 2, j_]])
-        g3 = np.concatenate([g3, seq[c_, s_, j_]])
-        refs = np.concatenate([refs, t.vec[c_, s_, :, j_].T], axis=1)
+        full = np.log(np.concatenate([k[t.design, t.index][:, None], t.k,
+                                      k[t.design, t.index + 1][:, None]], axis=1))  # (c, s + 2)
+        parts.append((t.design[c_], j_, t.index[c_], full[c_, s_ + 2], full[c_, s_ + 1],
+                      full[c_, s_], gs[c_, s_, j_], seq[c_, s_ + 2, j_], seq[c_, s_, j_]))
+        refs.append(t.vec[c_, s_, :, j_].T)
+    d, j, index, x1, x2, x3, sampled, g1, g3 = (np.concatenate(c) for c in zip(*parts))
     # the highest grid point of each maximum's bracket (a sub-set's: its interval's ends)
-    after = np.where(np.arange(len(d)) < len(i), index, np.minimum(index + 1, g.shape[1] - 1))
+    after = np.where(np.arange(len(d)) < on_grid, index, np.minimum(index + 1, g.shape[1] - 1))
     grid_top = np.fmax(g[d, index, j], g[d, after, j])
-    return _Maxima(d, j, index, x1, x2, x3, sampled, g1, g3, refs, V[d, index, j], grid_top)
+    return _Maxima(d, j, index, x1, x2, x3, sampled, g1, g3, np.concatenate(refs, axis=1),
+                   V[d, index, j], grid_top)
 
 
 @dataclass(frozen=True)
