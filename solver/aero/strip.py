@@ -62,6 +62,19 @@ class Strips:
         return self.b / self.b_ref / np.cos(self.sweep)
 
     @cached_property
+    def groups(self) -> tuple[Strips, np.ndarray] | None:
+        """The strips with equal (b, a, a_c, c_lα, Λ), which share their coefficients: one
+        strip of each group (a :class:`Strips` of G) and each strip's group (ns,); None
+        when no two strips share."""
+        params = np.column_stack([self.b, self.a, self.a_c, self.lift_slope, self.sweep])
+        _, first, group = np.unique(params, axis=0, return_index=True, return_inverse=True)
+        if len(first) >= len(self.b):
+            return None
+        reps = replace(self, shape=self.shape[:, first],
+                       **{name: getattr(self, name)[first] for name in _STRIP_FIELDS})
+        return reps, group.ravel()
+
+    @cached_property
     def weights(self) -> np.ndarray:
         """The coefficients' weights (8, 5, ns) on their basis functions of k
         (:func:`~solver.aero.strip_theory.coefficient_weights`)."""
@@ -190,22 +203,18 @@ class ModalStrips:
                                                                   repr=False)
 
     def __post_init__(self) -> None:
-        st, (_, ns, m) = self.strips, self.rows.shape
-        params = np.column_stack([st.b, st.a, st.a_c, st.lift_slope, st.sweep])
-        _, first, group = np.unique(params, axis=0, return_index=True, return_inverse=True)
-        n = len(first)
-        if n >= ns or (8 + 2 * 5) * n * m * m * 8 > GROUPED_BYTES:   # P and its complex fold
+        st, m = self.strips, self.rows.shape[2]
+        if st.groups is None:
             return
-        group = group.ravel()
-        P = np.zeros((n, 8, m, m))
-        for j in range(8):
-            test = st.weight[:, None] * self.rows[0 if j < 4 else 1]
-            trial = self.rows[j % 4]
-            for g in range(n):
-                inside = group == g
-                P[g, j] = test[inside].T @ trial[inside]
-        reps = replace(st, shape=st.shape[:, first],
-                       **{name: getattr(st, name)[first] for name in _STRIP_FIELDS})
+        reps, group = st.groups
+        n = len(reps.b)
+        if (8 + 2 * 5) * n * m * m * 8 > GROUPED_BYTES:                # P and its complex fold
+            return
+        weight = np.where(group[:, None] == np.arange(n), st.weight[:, None], 0.0)   # (ns, G)
+        tests = self.rows[[0, 0, 0, 0, 1, 1, 1, 1]]                    # (8, ns, m): w, then τ
+        trials = self.rows[[0, 1, 2, 3, 0, 1, 2, 3]]
+        weighted = np.einsum("sg,jsa->gjas", weight, tests)            # (G, 8, m, ns)
+        P = weighted @ trials                                          # (G, 8, m, m)
         on_basis = np.einsum("jtg,gjab->gtab", reps.weights, P).reshape(5 * n, m * m)
         object.__setattr__(self, "_groups", (reps, P.reshape(8 * n, m * m), on_basis))
 

@@ -12,7 +12,7 @@ Retained DOF order (12): ``(w_b1, w_b1', w_b2, w_b2', w_s1, w_s1', w_s2, w_s2', 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, lru_cache
 
 import numpy as np
 
@@ -30,9 +30,19 @@ def hermite(s: np.ndarray, L: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nd
     """Hermite cubics at fractions ``s`` (g,) of elements of length ``L`` (e,).
 
     Returns N, dN/dx, d²N/dx², each of shape (e, g, 4), for DOFs (f1, f1', f2, f2'): the
-    cubics of ``s`` once, scaled by each element's length.
+    cubics of ``s`` once, scaled by each element's length. Read-only arrays, kept for the
+    last few (s, L) asked for (a wing's stiffness, mass, strips and mode shapes all ask
+    for its own, and a study's every design for the same).
     """
     s, L = np.asarray(s, dtype=float), np.asarray(L, dtype=float)
+    if s.ndim != 1 or L.ndim != 1:
+        raise ValueError(f"hermite: fractions and lengths must be 1-D, got {s.shape}, {L.shape}")
+    return _hermite(s.tobytes(), L.tobytes())
+
+
+@lru_cache(maxsize=16)
+def _hermite(s_bytes: bytes, L_bytes: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    s, L = np.frombuffer(s_bytes), np.frombuffer(L_bytes)
     N = np.stack([1 - 3 * s**2 + 2 * s**3, s - 2 * s**2 + s**3, 3 * s**2 - 2 * s**3,
                   s**3 - s**2], axis=-1)
     dN = np.stack([6 * s**2 - 6 * s, 1 - 4 * s + 3 * s**2, 6 * s - 6 * s**2, 3 * s**2 - 2 * s],
@@ -43,8 +53,11 @@ def hermite(s: np.ndarray, L: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nd
     def per_element(*columns):
         return np.stack(columns, axis=-1)[:, None, :]                 # (e, 1, 4)
 
-    return (N * per_element(one, L, one, L), dN / per_element(L, one, L, one),
-            d2N / per_element(L2, L, L2, L))
+    out = (N * per_element(one, L, one, L), dN / per_element(L, one, L, one),
+           d2N / per_element(L2, L, L2, L))
+    for a in out:
+        a.flags.writeable = False
+    return out
 
 
 @cache
