@@ -41,14 +41,15 @@ def largest_real_eigenvalue(A, K) -> tuple[float | None, np.ndarray | None]:
     A = A.toarray() if sp.issparse(A) else np.asarray(A)
     K = K.toarray() if sp.issparse(K) else np.asarray(K)
     L = np.linalg.cholesky(K)
-    S = sla.solve_triangular(L, sla.solve_triangular(L, A, lower=True).T, lower=True).T
+    S = sla.solve_triangular(L, sla.solve_triangular(L, A, lower=True, check_finite=False).T,
+                             lower=True, check_finite=False).T
     lam = np.linalg.eigvals(S)
     real = (lam.real > 0) & (np.abs(lam.imag) <= REAL_TOL * np.abs(lam))
     if not real.any():
         return None, None
     mu = float(lam.real[np.flatnonzero(real)[np.argmax(lam.real[real])]])
     y = _inverse_iteration(S, mu)
-    return mu, sla.solve_triangular(L.T, y, lower=False)
+    return mu, sla.solve_triangular(L.T, y, lower=False, check_finite=False)
 
 
 def _inverse_iteration(S: np.ndarray, mu: float) -> np.ndarray:
