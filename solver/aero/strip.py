@@ -225,7 +225,12 @@ class ModalStrips:
 
     def basis_blocks(self) -> tuple[np.ndarray, np.ndarray]:
         """R with the coefficients' weights folded in, (ns, 2m, 5) complex: its product with
-        a strip's :func:`~solver.aero.strip_theory.coefficient_basis` is its loads; and T."""
+        a strip's :func:`~solver.aero.strip_theory.coefficient_basis` is its loads; and T
+        (formed once: every Q(k) of the p-k iteration uses them)."""
+        return self._basis_blocks
+
+    @cached_property
+    def _basis_blocks(self) -> tuple[np.ndarray, np.ndarray]:
         R, T = self.blocks()
         return R @ np.moveaxis(self.strips.weights, -1, 0), T        # (ns, 2m, 8) (ns, 8, 5)
 

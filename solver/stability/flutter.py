@@ -791,6 +791,11 @@ def pk_step(omega2, Q, density, b_ref, V, k, refs, g_s, tol=1e-9, iterations=60)
     return p, k, X[tracks, :, c].T
 
 
+PK_GUESS_STEP = 0.05
+"""The most the p-k sweep's extrapolated guess may move a track's frequency from one speed
+to the next (relatively); beyond it the guess keeps the frequency."""
+
+
 def pk(omega: np.ndarray, Q: AeroFn, density: float, b_ref: float, *, v_max: float,
        structural_damping: float = 0.0, count: int = 120) -> FlutterSolution:
     """The p-k method over speeds up to ``v_max``, crossings refined by Brent's method on V;
@@ -801,12 +806,20 @@ def pk(omega: np.ndarray, Q: AeroFn, density: float, b_ref: float, *, v_max: flo
     k = omega * b_ref / speeds[0]
     prev = np.eye(m, dtype=complex)
     ps, ks, vecs = [], [], []
-    for V in speeds:
+    for n, V in enumerate(speeds):
         p, k, prev = pk_step(omega2, Q, density, b_ref, V, k, prev, structural_damping)
         ps.append(p)
         ks.append(k)
         vecs.append(prev)
-        k = k * V / (V + speeds[0])       # constant-frequency guess for the next speed
+        # the next speed's guess: each track's frequency (k V, ∝ ω) extrapolated from this
+        # speed and up to two before it (equal speed steps: the parabola through them);
+        # held where that moves it more than PK_GUESS_STEP (a branch falling towards
+        # divergence: a bolder guess can land on the static root instead)
+        w = [kk * vv for kk, vv in zip(ks[-3:], speeds[max(n - 2, 0):n + 1])]
+        guess = (w[-1] if len(w) == 1 else 2.0 * w[-1] - w[-2] if len(w) == 2
+                 else 3.0 * w[-1] - 3.0 * w[-2] + w[-3])
+        guess = np.where(np.abs(guess - w[-1]) <= PK_GUESS_STEP * w[-1], guess, w[-1])
+        k = np.maximum(guess / (V + speeds[0]), K_FLOOR)
     P, Ks = np.array(ps), np.array(ks)                                  # (nv, m)
     sigma = P.real
     damping = 2 * sigma / np.maximum(P.imag, 1e-300)
@@ -819,11 +832,15 @@ def pk(omega: np.ndarray, Q: AeroFn, density: float, b_ref: float, *, v_max: flo
             onset = bool(a < 0 < b)
             rise = unstable_rise(damping[:, j], i + 1, 1) if onset else unstable_rise(damping[:, j], i, -1)
             reason = resolution_reason(rise)
-            start = (Ks[i] * speeds[i], vecs[i])
+            start = (speeds[i], speeds[i + 1], Ks[i] * speeds[i], Ks[i + 1] * speeds[i + 1],
+                     vecs[i])
 
             def solve(s, start=start):
-                return pk_step(omega2, Q, density, b_ref, s, start[0] / s, start[1],
-                               structural_damping)
+                # from the frequencies (k V) of the two speeds around, interpolated at s
+                v0, v1, w0, w1, refs = start
+                t = (s - v0) / (v1 - v0)
+                guess = np.maximum((1.0 - t) * w0 + t * w1, K_FLOOR * s)
+                return pk_step(omega2, Q, density, b_ref, s, guess / s, refs, structural_damping)
 
             if not reason:
                 try:
