@@ -438,8 +438,10 @@ class Stages:
         stages (a layup study builds its aerodynamic geometry once); p-k runs design by
         design. The structures not in the memory are built together (:func:`build_structures`)."""
         keys = [_Keys.of(w) for w in wings]
-        for w in wings:
-            resources.check_memory(w.n_elements, w.analysis.modes)
+        if wings:                           # the one that needs most: if it fits, all do
+            big = max(wings, key=lambda w: resources.analysis_bytes(w.n_elements,
+                                                                      w.analysis.modes))
+            resources.check_memory(big.n_elements, big.analysis.modes)
         structures = self._structures(wings, keys)
         fronts = [self._front(w, k, s) for w, k, s in zip(wings, keys, structures)]
         batches: dict[int, list[int]] = {}

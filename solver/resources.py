@@ -3,7 +3,9 @@ what this process may still have (the machine's available memory and the process
 address-space limit, ``ulimit -v`` / RLIMIT_AS)."""
 from __future__ import annotations
 
+import math
 import os
+import time
 
 from solver.rules import ModelError
 
@@ -34,10 +36,22 @@ def analysis_bytes(elements: int, modes: int) -> int:
     return int(HEADROOM * (sparse + bases + dense + rows + loads + vg))
 
 
+SAMPLE_SECONDS = 1.0
+"""How long a reading of the machine's available memory is used for: reading /proc/meminfo
+takes 0.2 ms after an analysis has run (measured), a few percent of a small one, and a study
+checks every design."""
+_machine_reading: tuple[float, int | None] = (-math.inf, None)
+
+
 def available_bytes() -> int | None:
     """What this process may still allocate [bytes]: the smaller of the machine's available
-    memory (/proc/meminfo) and the room left below RLIMIT_AS; None where neither is known."""
-    limits = [b for b in (_machine_available(), _address_space_left()) if b is not None]
+    memory (/proc/meminfo, read at most every SAMPLE_SECONDS) and the room left below
+    RLIMIT_AS; None where neither is known."""
+    global _machine_reading
+    now = time.monotonic()
+    if now - _machine_reading[0] > SAMPLE_SECONDS:
+        _machine_reading = (now, _machine_available())
+    limits = [b for b in (_machine_reading[1], _address_space_left()) if b is not None]
     return min(limits) if limits else None
 
 

@@ -66,13 +66,18 @@ class Strips:
         """The strips with equal (b, a, a_c, c_lα, Λ), which share their coefficients: one
         strip of each group (a :class:`Strips` of G) and each strip's group (ns,); None
         when no two strips share."""
-        params = np.column_stack([self.b, self.a, self.a_c, self.lift_slope, self.sweep])
-        _, first, group = np.unique(params, axis=0, return_index=True, return_inverse=True)
-        if len(first) >= len(self.b):
+        params = (self.b, self.a, self.a_c, self.lift_slope, self.sweep)
+        order = np.lexsort(params[::-1])                   # rows in order, b first; stable
+        rows = np.column_stack(params)[order]
+        starts = np.r_[True, np.any(rows[1:] != rows[:-1], axis=1)]
+        if starts.all():
             return None
+        first = order[starts]                              # each group's first strip
+        group = np.empty(len(order), dtype=int)
+        group[order] = np.cumsum(starts) - 1
         reps = replace(self, shape=self.shape[:, first],
                        **{name: getattr(self, name)[first] for name in _STRIP_FIELDS})
-        return reps, group.ravel()
+        return reps, group
 
     @cached_property
     def weights(self) -> np.ndarray:
@@ -87,8 +92,8 @@ class Strips:
 
     def steady_coefficients(self) -> np.ndarray:
         """The k -> 0 coefficients (8, ns) per unit ρV²."""
-        return theory.steady_strip_coefficients(self.b, self.a, self.a_c, self.lift_slope,
-                                                self.sweep)
+        return theory.checked_steady_strip_coefficients(self.b, self.a, self.a_c,
+                                                        self.lift_slope, self.sweep)
 
 
 def prandtl_glauert(mach: float) -> float:
@@ -342,8 +347,13 @@ class StripOperator:
         w = scale * st.weight
         local = (np.einsum("s,si,sj->sij", w, st.shape[0], lift)
                  + np.einsum("s,si,sj->sij", w, st.shape[1], moment))  # (ns, 12, 12)
-        Ae = np.zeros((self.model.layout.n_elements, 12, 12), dtype=local.dtype)
-        np.add.at(Ae, st.element, local)
+        ne = self.model.layout.n_elements
+        starts = np.flatnonzero(np.r_[True, st.element[1:] != st.element[:-1]])
+        if np.array_equal(st.element[starts], np.arange(ne)):   # every element's strips in a run
+            Ae = np.add.reduceat(local, starts, axis=0)
+        else:
+            Ae = np.zeros((ne, 12, 12), dtype=local.dtype)
+            np.add.at(Ae, st.element, local)
         return self.model.dofs.scatter(Ae)
 
     def generalized(self, shapes: np.ndarray) -> ModalStrips:

@@ -170,7 +170,12 @@ def steady_strip_coefficients(b, a, a_c, lift_slope, sweep) -> np.ndarray:
     Arguments as :func:`strip_coefficients`. Ls_w = Ms_w = 0. Units: Ls_tau, Ls_theta [m],
     Ls_tau' [m^2]; the M's one power of m higher.
     """
-    b, a, a_c, cla, sweep = _strip_inputs(b, a, a_c, lift_slope, sweep)
+    return checked_steady_strip_coefficients(*_strip_inputs(b, a, a_c, lift_slope, sweep))
+
+
+def checked_steady_strip_coefficients(b, a, a_c, cla, sweep) -> np.ndarray:
+    """:func:`steady_strip_coefficients` of arguments already checked (:func:`check_strips`)
+    and of one shape."""
     d = downwash_point(a_c, cla)
     cs = np.cos(sweep) ** 2
     sc = np.sin(sweep) * np.cos(sweep)
