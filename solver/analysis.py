@@ -260,7 +260,9 @@ def set_aside_note(sol: fl.FlutterSolution) -> tuple[Note, ...]:
 
 def _destroyed_covers(wing: Wing) -> list[Note]:
     """Structure notes on elements that have lost a whole cover (or laminate)."""
-    notes = []
+    notes: list[Note] = []
+    if not wing.damage:
+        return notes
     for e, (sec, factors) in enumerate(zip(element_sections(wing.segments), damage_factors(wing))):
         gone = [name for name, f in zip(("top", "bottom"), factors[:2])
                 if len(f) and np.all(f == 0.0)]

@@ -342,11 +342,9 @@ class StripOperator:
         """Σ over strips of scale·w_s (N_wᵀ Σ_j c_j N_j + N_τᵀ Σ_j c_{4+j} N_j) on the free DOFs,
         from strip coefficients ``c`` (8, ns)."""
         st = self.strips
-        lift = np.einsum("js,jsk->sk", c[:4], st.shape)                # (ns, 12)
-        moment = np.einsum("js,jsk->sk", c[4:], st.shape)
-        w = scale * st.weight
-        local = (np.einsum("s,si,sj->sij", w, st.shape[0], lift)
-                 + np.einsum("s,si,sj->sij", w, st.shape[1], moment))  # (ns, 12, 12)
+        loads = np.einsum("ajs,jsk->sak", c.reshape(2, 4, -1), st.shape)   # (ns, 2, 12)
+        tests = (scale * st.weight)[:, None, None] * np.moveaxis(st.shape[:2], 0, -1)  # (ns, 12, 2)
+        local = tests @ loads                              # lift on w, moment on τ: (ns, 12, 12)
         ne = self.model.layout.n_elements
         starts = np.flatnonzero(np.r_[True, st.element[1:] != st.element[:-1]])
         if np.array_equal(st.element[starts], np.arange(ne)):   # every element's strips in a run

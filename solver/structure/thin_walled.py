@@ -182,6 +182,10 @@ def _pairs(webs: tuple[int, ...]) -> np.ndarray:
     return out
 
 
+K_CHUNK = 1024
+"""Stations whose wall terms (90 x 16 each, 11.5 kB) are gathered at once when K is formed."""
+
+
 def box_section(walls: Walls, mats: WallMatrices, booms: tuple | None = None,
                 rows: np.ndarray | None = None) -> Section:
     """The thin-walled section of a box of ``walls`` with laminates ``mats`` (n, w) (see
@@ -193,8 +197,17 @@ def box_section(walls: Walls, mats: WallMatrices, booms: tuple | None = None,
     rows = np.arange(u) if rows is None else rows
     n = len(rows)
     M = walls.strain_map()                                              # (u, w, g, 3, 4)
-    WM = (mats.W[:, :, None] @ M[rows]).reshape(n, w * g * 3, 4)
-    K = np.swapaxes((M * walls.ds[..., None, None]).reshape(u, w * g * 3, 4), 1, 2)[rows] @ WM
+    # K = Σ_wg ds Mᵀ W M = Σ_w Σ_ij W_ij G_wij, G_wij = Σ_g ds M_i ⊗ M_j of each station
+    # (the geometry's, formed once a station), in chunks of rows
+    Mf = M.reshape(u * w, g, 12)
+    G = np.swapaxes(Mf * walls.ds.reshape(u * w, g, 1), 1, 2) @ Mf      # (u w, (i a), (j b))
+    G = G.reshape(u, w, 3, 4, 3, 4).transpose(0, 1, 2, 4, 3, 5).reshape(u, w * 9, 16)
+    Wf = mats.W.reshape(n, 1, w * 9)
+    K = np.empty((n, 16), dtype=np.result_type(Wf, G))          # complex W: complex steps
+    for lo in range(0, n, K_CHUNK):
+        at = slice(lo, lo + K_CHUNK)
+        K[at] = (Wf[at] @ G[rows[at]])[:, 0]
+    K = K.reshape(n, 4, 4)
     if booms is not None:
         by, bz, EA, _ = booms
         h = np.stack([np.ones_like(by), bz, by, np.zeros_like(by)], axis=-1)   # (n, b, 4)
