@@ -183,7 +183,8 @@ def _pairs(webs: tuple[int, ...]) -> np.ndarray:
 
 
 K_CHUNK = 1024
-"""Stations whose wall terms (90 x 16 each, 11.5 kB) are gathered at once when K is formed."""
+"""Stations whose wall terms (90 x 16 each, 11.5 kB) are formed, and rows for which they are
+gathered, at once when K is formed (about 12 MB each)."""
 
 
 def box_section(walls: Walls, mats: WallMatrices, booms: tuple | None = None,
@@ -198,15 +199,17 @@ def box_section(walls: Walls, mats: WallMatrices, booms: tuple | None = None,
     n = len(rows)
     M = walls.strain_map()                                              # (u, w, g, 3, 4)
     # K = Σ_wg ds Mᵀ W M = Σ_w Σ_ij W_ij G_wij, G_wij = Σ_g ds M_i ⊗ M_j of each station
-    # (the geometry's, formed once a station), in chunks of rows
-    Mf = M.reshape(u * w, g, 12)
-    G = np.swapaxes(Mf * walls.ds.reshape(u * w, g, 1), 1, 2) @ Mf      # (u w, (i a), (j b))
-    G = G.reshape(u, w, 3, 4, 3, 4).transpose(0, 1, 2, 4, 3, 5).reshape(u, w * 9, 16)
+    # (the geometry's, formed once a station), K_CHUNK stations and rows at a time
     Wf = mats.W.reshape(n, 1, w * 9)
-    K = np.empty((n, 16), dtype=np.result_type(Wf, G))          # complex W: complex steps
-    for lo in range(0, n, K_CHUNK):
-        at = slice(lo, lo + K_CHUNK)
-        K[at] = (Wf[at] @ G[rows[at]])[:, 0]
+    K = np.empty((n, 16), dtype=np.result_type(Wf, M))          # complex W: complex steps
+    for lo in range(0, u, K_CHUNK):
+        Mf = M[lo:lo + K_CHUNK].reshape(-1, g, 12)
+        G = np.swapaxes(Mf * walls.ds[lo:lo + K_CHUNK].reshape(-1, g, 1), 1, 2) @ Mf
+        G = G.reshape(-1, w, 3, 4, 3, 4).transpose(0, 1, 2, 4, 3, 5).reshape(-1, w * 9, 16)
+        mine = np.flatnonzero((rows >= lo) & (rows < lo + K_CHUNK))
+        for first in range(0, len(mine), K_CHUNK):
+            at = mine[first:first + K_CHUNK]
+            K[at] = (Wf[at] @ G[rows[at] - lo])[:, 0]
     K = K.reshape(n, 4, 4)
     if booms is not None:
         by, bz, EA, _ = booms

@@ -125,3 +125,25 @@ def test_boxes_solved_together_equal_one_at_a_time():
         alone = section_properties(seg, s, span=wing.span, warping=True)
         for name in ("stiffness", "beam", "GA", "warping_factor", "shear_centre", "mass"):
             assert np.allclose(getattr(p, name), getattr(alone, name), rtol=1e-12, atol=0)
+
+
+def test_stiffness_in_chunks_equals_it_at_once(monkeypatch):
+    """K is formed K_CHUNK stations and rows at a time: chunks of 3 (stations and rows
+    split across chunks) give the stiffness of one pass, with the stations shared between
+    rows as a study's batch shares them."""
+    from solver.io.wingfile import load_wing
+    from solver.structure import thin_walled
+    from solver.structure.section import sections_properties
+    from wingviz.samples import find_sample
+
+    wing = load_wing(find_sample("builtup_fsw"))
+    s = np.linspace(0.0, 1.0, 7)
+    items = [(seg, s, None) for seg in wing.segments[:3]] * 2
+
+    def stiffness():
+        return [p.stiffness for p in sections_properties(items, span=wing.span, warping=True)]
+
+    whole = stiffness()
+    monkeypatch.setattr(thin_walled, "K_CHUNK", 3)
+    for a, b in zip(stiffness(), whole):
+        assert np.allclose(a, b, rtol=1e-13, atol=0)
