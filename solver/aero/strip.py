@@ -10,6 +10,8 @@ Q(k) = 2 (k / b_ref)² Ã(k). The steady loads L = ρV² [...] give q · 2 Ã_st
 from __future__ import annotations
 
 import math
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 
@@ -60,6 +62,12 @@ class Strips:
     def k_factor(self) -> np.ndarray:
         """(b / b_ref) / cos Λ (ns,): a strip's reduced frequency over the wing's."""
         return self.b / self.b_ref / np.cos(self.sweep)
+
+    @cached_property
+    def steady_by_dofs(self) -> dict:
+        """A₀ of these strips on each DOF map it was formed for (:meth:`StripOperator.steady`),
+        by the map's id: (map, A₀)."""
+        return {}
 
     @cached_property
     def groups(self) -> tuple[Strips, np.ndarray] | None:
@@ -327,8 +335,15 @@ class StripOperator:
 
     def steady(self) -> sp.csr_matrix:
         """A₀ (n, n) per unit dynamic pressure (Eq. 25), sparse (element-banded), not
-        symmetric."""
-        return self._assembled(self.strips.steady_coefficients(), 2.0)
+        symmetric; formed once for the strips and DOF map (every layup of a planform shares
+        both): not to be changed in place."""
+        kept = self.strips.steady_by_dofs
+        dofs = self.model.dofs
+        if id(dofs) not in kept or kept[id(dofs)][0] is not dofs:
+            kept[id(dofs)] = (dofs, self._assembled(self.strips.steady_coefficients(), 2.0))
+            while len(kept) > STEADY_KEPT:
+                kept.pop(next(iter(kept)))
+        return kept[id(dofs)][1]
 
     def unsteady(self, k: float) -> sp.csr_matrix:
         """The physical Q̃(k) (n, n) per unit dynamic pressure at one reduced frequency k > 0,
@@ -358,6 +373,13 @@ class StripOperator:
         return ModalStrips(self.strips, modal_rows(self.model, self.strips, shapes))
 
 
+STRIPS_KEPT = 16
+STEADY_KEPT = 4
+"""DOF maps (a wing's elements, kinks and fixed DOFs) whose A₀ each strips keep."""
+_STRIPS: OrderedDict[tuple, Strips] = OrderedDict()
+_STRIPS_LOCK = threading.Lock()
+
+
 class StripModel:
     """Swept strip theory; ``[aero] finite_span = "weissinger"`` takes its lift slopes from
     Weissinger's L-method (with the mirror image unless ``[aero] root = "free"``)."""
@@ -368,7 +390,19 @@ class StripModel:
         return planform_key(wing), wing.aero, wing.flow.mach
 
     def geometry(self, wing: Wing) -> Strips:
-        return weissinger_strips(wing) if wing.aero.finite_span == "weissinger" else strips(wing)
+        """The wing's strips, kept for the last STRIPS_KEPT planforms asked for in this
+        process (a few kB each): every analysis of a layup on one planform shares them."""
+        key = self.geometry_key(wing)
+        with _STRIPS_LOCK:
+            if key in _STRIPS:
+                _STRIPS.move_to_end(key)
+                return _STRIPS[key]
+        st = weissinger_strips(wing) if wing.aero.finite_span == "weissinger" else strips(wing)
+        with _STRIPS_LOCK:
+            _STRIPS[key] = st
+            while len(_STRIPS) > STRIPS_KEPT:
+                _STRIPS.popitem(last=False)
+        return st
 
     def operator(self, geometry: object, model: Model) -> StripOperator:
         assert isinstance(geometry, Strips)
