@@ -337,13 +337,17 @@ class StripOperator:
         """A₀ (n, n) per unit dynamic pressure (Eq. 25), sparse (element-banded), not
         symmetric; formed once for the strips and DOF map (every layup of a planform shares
         both): not to be changed in place."""
-        kept = self.strips.steady_by_dofs
-        dofs = self.model.dofs
-        if id(dofs) not in kept or kept[id(dofs)][0] is not dofs:
-            kept[id(dofs)] = (dofs, self._assembled(self.strips.steady_coefficients(), 2.0))
+        kept, dofs = self.strips.steady_by_dofs, self.model.dofs
+        with _STRIPS_LOCK:
+            found = kept.get(id(dofs))
+        if found is not None and found[0] is dofs:
+            return found[1]
+        A0 = self._assembled(self.strips.steady_coefficients(), 2.0)
+        with _STRIPS_LOCK:
+            kept[id(dofs)] = (dofs, A0)
             while len(kept) > STEADY_KEPT:
                 kept.pop(next(iter(kept)))
-        return kept[id(dofs)][1]
+        return A0
 
     def unsteady(self, k: float) -> sp.csr_matrix:
         """The physical Q̃(k) (n, n) per unit dynamic pressure at one reduced frequency k > 0,

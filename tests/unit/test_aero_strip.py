@@ -180,3 +180,29 @@ def test_grouped_and_per_strip_generalised_forces_agree():
         assert np.allclose(Q.steady(), per_strip.steady(), rtol=1e-12,
                            atol=1e-14 * np.abs(Q.steady()).max())
         assert isinstance(Q, ModalStrips)
+
+
+def test_a_planform_keeps_its_strips_and_their_steady_matrix():
+    """Layups on one planform share the strips (and A0 on one DOF map) the process keeps; a
+    changed planform, aerodynamic table or Mach number gets its own, and the kept A0 equals
+    one formed afresh."""
+    from dataclasses import replace
+
+    from solver.aero import strip
+    from solver.analysis import Stages
+    from solver.io.wingfile import load_wing
+    from solver.studies.variations import rotate_plies, with_sweep
+    from wingviz.samples import find_sample
+
+    wing = load_wing(find_sample("builtup_fsw"))
+    turned = rotate_plies(wing, 0.3)
+    a, b = (strip.MODEL.geometry(w) for w in (wing, turned))
+    assert a is b
+    for other in (with_sweep(wing, -0.2), replace(wing, aero=replace(wing.aero, lift_slope=5.5)),
+                  replace(wing, flow=replace(wing.flow, mach=0.3))):
+        assert strip.MODEL.geometry(other) is not a
+    ops = [Stages().operator(w) for w in (wing, turned)]
+    assert ops[0].model.dofs is ops[1].model.dofs
+    assert ops[0].steady() is ops[1].steady()
+    fresh = ops[1]._assembled(ops[1].strips.steady_coefficients(), 2.0)
+    assert abs(ops[1].steady() - fresh).max() == 0.0
