@@ -17,7 +17,6 @@ a density study builds the structure, the modes and the aerodynamic operator onc
 """
 from __future__ import annotations
 
-from collections import OrderedDict
 from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property
@@ -27,6 +26,7 @@ import numpy as np
 
 from solver import aero, resources, rules
 from solver.aero.base import AeroOperator, AeroSummary, GeneralizedForces
+from solver.kept import Kept
 from solver.model import AnalysisOptions, BoxSection, Wing, element_sections
 from solver.notes import Note, texts
 from solver.rules import ModelError
@@ -330,24 +330,6 @@ def _no_stiffness(wing: Wing, structure: Structure) -> Analysis:
 
 # ----------------------------------------------------------------------------- running
 
-class _Memo:
-    """The last few values of one stage, by key."""
-
-    def __init__(self, size: int):
-        self.size = size
-        self.items: OrderedDict[Hashable, object] = OrderedDict()
-
-    def get(self, key: Hashable, build: Callable[[], object]) -> object:
-        if key in self.items:
-            self.items.move_to_end(key)
-            return self.items[key]
-        value = build()
-        self.items[key] = value
-        if len(self.items) > self.size:
-            self.items.popitem(last=False)
-        return value
-
-
 @dataclass(frozen=True)
 class _Keys:
     """What each stage of one wing depends on."""
@@ -390,7 +372,7 @@ class Stages:
     rebuilt only when they change. ``size``: how many values of each stage are kept."""
 
     def __init__(self, size: int = 2):
-        self._memo = {name: _Memo(size) for name in
+        self._memo: dict[str, Kept[object]] = {name: Kept(size) for name in
                       ("structure", "modes", "geometry", "operator", "forces")}
 
     def _get(self, stage: str, key: Hashable, build: Callable[[], object]):

@@ -10,8 +10,6 @@ Q(k) = 2 (k / b_ref)² Ã(k). The steady loads L = ρV² [...] give q · 2 Ã_st
 from __future__ import annotations
 
 import math
-import threading
-from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 
@@ -22,6 +20,7 @@ from solver.aero import strip_theory as theory
 from solver.aero.base import AeroSummary
 from solver.aero.planform import lifting_planform, planform_quads
 from solver.aero.weissinger import lift_slope_at, weissinger
+from solver.kept import Kept
 from solver.model import Wing
 from solver.structure import element
 from solver.structure.assembly import Model
@@ -64,10 +63,11 @@ class Strips:
         return self.b / self.b_ref / np.cos(self.sweep)
 
     @cached_property
-    def steady_by_dofs(self) -> dict:
-        """A₀ of these strips on each DOF map it was formed for (:meth:`StripOperator.steady`),
-        by the map's id: (map, A₀)."""
-        return {}
+    def steady_by_dofs(self) -> Kept[tuple[object, sp.csr_matrix]]:
+        """A₀ of these strips on the last STEADY_KEPT DOF maps it was formed for
+        (:meth:`StripOperator.steady`), by the map's id: (map, A₀), the map held so that its
+        id names no other while kept."""
+        return Kept(STEADY_KEPT)
 
     @cached_property
     def groups(self) -> tuple[Strips, np.ndarray] | None:
@@ -236,14 +236,11 @@ class ModalStrips:
         R, T = _blocks(self.rows)
         return R, T * np.repeat(self.strips.weight, 2)
 
+    @cached_property
     def basis_blocks(self) -> tuple[np.ndarray, np.ndarray]:
         """R with the coefficients' weights folded in, (ns, 2m, 5) complex: its product with
         a strip's :func:`~solver.aero.strip_theory.coefficient_basis` is its loads; and T
         (formed once: every Q(k) of the p-k iteration uses them)."""
-        return self._basis_blocks
-
-    @cached_property
-    def _basis_blocks(self) -> tuple[np.ndarray, np.ndarray]:
         R, T = self.blocks()
         return R @ np.moveaxis(self.strips.weights, -1, 0), T        # (ns, 2m, 8) (ns, 8, 5)
 
@@ -254,7 +251,7 @@ class ModalStrips:
         if self._groups is not None:
             reps, _, on_basis = self._groups
             return _grouped(reps, on_basis[None], alone, k[None])[0]
-        R, T = self.basis_blocks()
+        R, T = self.basis_blocks
         return _unsteady(self.strips, R[None], T[None], alone, k[None])[0]
 
     @classmethod
@@ -272,7 +269,7 @@ class ModalStrips:
             reps = groups[0][0]                         # the groups are the strips': shared
             on_basis = np.stack([g[2] for g in groups])                   # (d, G 5, m m)
             return lambda design, k: _grouped(reps, on_basis, design, k)
-        blocks = [f.basis_blocks() for f in forces]
+        blocks = [f.basis_blocks for f in forces]
         R = np.stack([b[0] for b in blocks])                               # (d, ns, 2m, 5)
         T = np.stack([b[1] for b in blocks])                               # (d, m, 2 ns)
         return lambda design, k: _unsteady(st, R, T, design, k)
@@ -303,7 +300,7 @@ def _grouped(reps: Strips, on_basis: np.ndarray, design: np.ndarray, k: np.ndarr
 def _unsteady(st: Strips, R: np.ndarray, T: np.ndarray, design: np.ndarray,
               k: np.ndarray) -> np.ndarray:
     """Q (c, p, m, m) of the modal bases ``design`` (c,) of the basis blocks R, T (d, ...)
-    (:meth:`ModalStrips.basis_blocks`) at their wing reduced frequencies ``k`` (c, p), in
+    (:attr:`ModalStrips.basis_blocks`) at their wing reduced frequencies ``k`` (c, p), in
     chunks of CHUNK_ENTRIES modal loads."""
     c, p = k.shape
     ns, m = R.shape[1], R.shape[2] // 2
@@ -337,17 +334,9 @@ class StripOperator:
         """A₀ (n, n) per unit dynamic pressure (Eq. 25), sparse (element-banded), not
         symmetric; formed once for the strips and DOF map (every layup of a planform shares
         both): not to be changed in place."""
-        kept, dofs = self.strips.steady_by_dofs, self.model.dofs
-        with _STRIPS_LOCK:
-            found = kept.get(id(dofs))
-        if found is not None and found[0] is dofs:
-            return found[1]
-        A0 = self._assembled(self.strips.steady_coefficients(), 2.0)
-        with _STRIPS_LOCK:
-            kept[id(dofs)] = (dofs, A0)
-            while len(kept) > STEADY_KEPT:
-                kept.pop(next(iter(kept)))
-        return A0
+        dofs = self.model.dofs
+        return self.strips.steady_by_dofs.get(id(dofs), lambda: (
+            dofs, self._assembled(self.strips.steady_coefficients(), 2.0)))[1]
 
     def unsteady(self, k: float) -> sp.csr_matrix:
         """The physical Q̃(k) (n, n) per unit dynamic pressure at one reduced frequency k > 0,
@@ -377,11 +366,10 @@ class StripOperator:
         return ModalStrips(self.strips, modal_rows(self.model, self.strips, shapes))
 
 
-STRIPS_KEPT = 16
 STEADY_KEPT = 4
 """DOF maps (a wing's elements, kinks and fixed DOFs) whose A₀ each strips keep."""
-_STRIPS: OrderedDict[tuple, Strips] = OrderedDict()
-_STRIPS_LOCK = threading.Lock()
+_STRIPS: Kept[Strips] = Kept(16)
+"""The strips of the last planforms (with their ``[aero]`` table and Mach number) asked for."""
 
 
 class StripModel:
@@ -394,19 +382,10 @@ class StripModel:
         return planform_key(wing), wing.aero, wing.flow.mach
 
     def geometry(self, wing: Wing) -> Strips:
-        """The wing's strips, kept for the last STRIPS_KEPT planforms asked for in this
-        process (a few kB each): every analysis of a layup on one planform shares them."""
-        key = self.geometry_key(wing)
-        with _STRIPS_LOCK:
-            if key in _STRIPS:
-                _STRIPS.move_to_end(key)
-                return _STRIPS[key]
-        st = weissinger_strips(wing) if wing.aero.finite_span == "weissinger" else strips(wing)
-        with _STRIPS_LOCK:
-            _STRIPS[key] = st
-            while len(_STRIPS) > STRIPS_KEPT:
-                _STRIPS.popitem(last=False)
-        return st
+        """The wing's strips, kept for the last planforms asked for in this process
+        (:data:`_STRIPS`, a few kB each): every analysis of a layup on one planform shares them."""
+        build = weissinger_strips if wing.aero.finite_span == "weissinger" else strips
+        return _STRIPS.get(self.geometry_key(wing), lambda: build(wing))
 
     def operator(self, geometry: object, model: Model) -> StripOperator:
         assert isinstance(geometry, Strips)

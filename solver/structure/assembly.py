@@ -10,16 +10,16 @@ element whose sweep differs by δ from its inboard neighbour sees
 """
 from __future__ import annotations
 
-from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
 from dataclasses import fields as dc_fields
-from functools import cached_property
+from functools import cached_property, partial
 
 import numpy as np
 import scipy.sparse as sp
 
 from solver import rules
+from solver.kept import Kept
 from solver.model import Segment, Wing
 from solver.structure import element
 from solver.structure.damage import damage_factors
@@ -35,10 +35,9 @@ CLAMPED = ((0, "w_b"), (0, "w_b'"), (0, "w_s"), (0, "tau"))
 
 _JUMP_TOL = 1e-9
 
-_DOF_MAPS: OrderedDict[tuple, DofMap] = OrderedDict()
+_DOF_MAPS: Kept[DofMap] = Kept(64)
 """The last DOF maps built, by planform, section-jump pattern, Euler elements and fixed DOFs:
 a study's designs share one, and its sparsity pattern."""
-_DOF_MAPS_KEPT = 64
 
 ELEMENT_CHUNK = 256
 """The most elements (of all designs) :func:`assemble_many` builds at once (a larger wing goes
@@ -358,11 +357,7 @@ def _assembled(wings: list[Wing], lays: list[Layout], planforms: list[tuple], fi
     dofs = []
     for lay, planform, part in zip(lays, planforms, parts):
         key = (planform, jumps[part][1:].tobytes(), euler[part].tobytes(), tuple(fixed))
-        if key not in _DOF_MAPS:
-            _DOF_MAPS[key] = _dofs(lay, jumps[part], euler[part], fixed)
-            if len(_DOF_MAPS) > _DOF_MAPS_KEPT:
-                _DOF_MAPS.popitem(last=False)
-        dofs.append(_DOF_MAPS[key])
+        dofs.append(_DOF_MAPS.get(key, partial(_dofs, lay, jumps[part], euler[part], fixed)))
     K: list = [None] * len(wings)
     M: list = [None] * len(wings)
     shared: dict[int, list[int]] = {}
