@@ -21,7 +21,7 @@ SOLVER_MAY_IMPORT = {
 
 LAYERS = (
     ("solver.rules", "solver.model", "solver.notes", "solver.threads", "solver.atmosphere",
-     "solver.resources"),
+     "solver.resources", "solver.kept"),
     ("solver.structure",),
     ("solver.aero",),
     ("solver.stability",),
