@@ -66,10 +66,13 @@ def dask_setup(worker) -> None:
     thread; Ctrl-C left to the study's process, which cancels and closes the cluster (a
     terminal sends SIGINT to the whole process group); and no error logs on the terminal
     they share with it (a heartbeat cut as the cluster closes, say): the study reports each
-    failed point itself, and Dask retries what a lost connection or worker cost."""
+    failed point itself, and Dask retries what a lost connection or worker cost. The
+    aerodynamic models are imported now, not in the first task."""
+    from solver import aero
     from solver.threads import limit_blas_threads
 
     limit_blas_threads()
+    aero.model_names()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     logging.disable(logging.ERROR)
 

@@ -13,14 +13,21 @@ from functools import cache
 from solver import rules
 from solver.aero.base import AeroModel, AeroOperator, GeneralizedForces
 
-__all__ = ["AeroModel", "AeroOperator", "GeneralizedForces", "aero_model", "model_names"]
+__all__ = ["AeroModel", "AeroOperator", "GeneralizedForces", "aero_model", "model_modules",
+           "model_names"]
+
+
+def model_modules() -> tuple[str, ...]:
+    """The names of this package's modules (the models among them), unimported: what a
+    worker process imports before its first task, so that the task does not."""
+    return tuple(f"{__name__}.{info.name}" for info in pkgutil.iter_modules(__path__))
 
 
 @cache
 def _models() -> dict[str, AeroModel]:
     found: dict[str, AeroModel] = {}
-    for info in pkgutil.iter_modules(__path__):
-        module = importlib.import_module(f"{__name__}.{info.name}")
+    for name in model_modules():
+        module = importlib.import_module(name)
         model = getattr(module, "MODEL", None)
         if model is not None:
             found[model.name] = model

@@ -242,8 +242,8 @@ MAC_CLEAR = 0.97
 where one does not (modes veering or crossing between grid points), the branches are
 followed through more sets between them (:func:`_between`)."""
 SUB_POINTS = 3
-"""The sets an unclear interval is followed through where its middle set alone leaves a half
-of it unclear."""
+"""The sets a damping maximum's bracket is sampled on where its branch's vector cannot pick
+it all along (:func:`_refine_maxima`)."""
 
 
 def _steps(corr: np.ndarray) -> np.ndarray:
@@ -280,26 +280,36 @@ def _between(p: VgProblem, k: np.ndarray, lam: np.ndarray, vec: np.ndarray, d: n
              i: np.ndarray) -> tuple[_SubSets, ...]:
     """The sets inside the unclear intervals from grid point i to i + 1 of design d (grid
     sets λ (d, nk, m), vectors (d, nk, m, m) at ``k`` (d, nk)): each interval's middle set
-    (ln k), and where that leaves a half of the interval unclear (:func:`_unclear`) the
-    SUB_POINTS log-spaced sets that include it. One group of each count, in raw order."""
+    (ln k), and the middle set of each half that leaves unclear (:func:`_unclear`; a clear
+    half's match is as unambiguous as a clear grid interval's). One group of each count, in
+    raw order."""
     if not len(d):
         return ()
-    ks = np.geomspace(k[d, i], k[d, i + 1], SUB_POINTS + 2, axis=1)[:, 1:-1]   # (c, SUB)
-    mid = SUB_POINTS // 2
-    mid_lam, mid_vec = p.eig(d, ks[:, mid:mid + 1])
+    ks = np.geomspace(k[d, i], k[d, i + 1], 5, axis=1)[:, 1:-1]      # (c, 3): ¼, ½, ¾ of ln k
+    mid_lam, mid_vec = p.eig(d, ks[:, 1:2])
     halves = _correlations(np.concatenate([vec[d, i][:, None], mid_vec,
                                            vec[d, i + 1][:, None]], axis=1))   # (c, 2, m, m)
-    still = _unclear(p, d, np.stack([k[d, i], ks[:, mid]], axis=1),
-                     np.concatenate([lam[d, i][:, None], mid_lam], axis=1), halves).any(axis=1)
-    ok = ~still
-    groups = [_SubSets(d[ok], i[ok], ks[ok, mid:mid + 1], mid_lam[ok], mid_vec[ok])]
-    s = np.flatnonzero(still)
-    if len(s):
-        rest = [j for j in range(SUB_POINTS) if j != mid]
-        more_lam, more_vec = p.eig(d[s], ks[s][:, rest])
-        sub_lam = np.insert(more_lam, mid, mid_lam[s, 0], axis=1)
-        sub_vec = np.insert(more_vec, mid, mid_vec[s, 0], axis=1)
-        groups.append(_SubSets(d[s], i[s], ks[s], sub_lam, sub_vec))
+    unclear = _unclear(p, d, np.stack([k[d, i], ks[:, 1]], axis=1),
+                       np.concatenate([lam[d, i][:, None], mid_lam], axis=1), halves)  # (c, 2)
+    clear = ~unclear.any(axis=1)
+    groups = [_SubSets(d[clear], i[clear], ks[clear, 1:2], mid_lam[clear], mid_vec[clear])]
+    one = np.flatnonzero(unclear.sum(axis=1) == 1)
+    if len(one):
+        early = unclear[one, 0]                                   # its first half unclear
+        q_lam, q_vec = p.eig(d[one], ks[one, np.where(early, 0, 2)][:, None])
+        m_lam, m_vec = mid_lam[one], mid_vec[one]
+        groups.append(_SubSets(
+            d[one], i[one], np.where(early[:, None], ks[one, :2], ks[one, 1:]),
+            np.where(early[:, None, None], np.concatenate([q_lam, m_lam], axis=1),
+                     np.concatenate([m_lam, q_lam], axis=1)),
+            np.where(early[:, None, None, None], np.concatenate([q_vec, m_vec], axis=1),
+                     np.concatenate([m_vec, q_vec], axis=1))))
+    both = np.flatnonzero(unclear.all(axis=1))
+    if len(both):
+        q_lam, q_vec = p.eig(d[both], ks[both][:, [0, 2]])
+        groups.append(_SubSets(d[both], i[both], ks[both],
+                               np.insert(q_lam, 1, mid_lam[both, 0], axis=1),
+                               np.insert(q_vec, 1, mid_vec[both, 0], axis=1)))
     return tuple(g for g in groups if len(g.design))
 
 

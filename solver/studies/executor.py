@@ -22,6 +22,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+from solver import aero
 from solver.threads import limit_blas_threads
 
 PARENT_POLL = 0.5
@@ -89,10 +90,11 @@ def _here(task, chunk):
 
 def _context():
     """A fresh-interpreter start method (forkserver where there is one); the server preloads
-    the study module once."""
+    the study module and the aerodynamic models once (importing the models in each worker's
+    first task cost it 0.1 s, measured)."""
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
-        ctx.set_forkserver_preload(["solver.studies.study"])
+        ctx.set_forkserver_preload(["solver.studies.study", *aero.model_modules()])
         return ctx
     return multiprocessing.get_context("spawn")
 

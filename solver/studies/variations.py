@@ -5,27 +5,29 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import replace
+from typing import Any
 
 from solver import rules
 from solver.model import BoxSection, Damage, Laminate, PlateSection, Wing, check_damage_site, element_sections
 
 
-def _rotated(laminate: Laminate, angle: float, done: dict) -> Laminate:
+def _rotated(laminate: Laminate, angle: float, done: dict[int, Any]) -> Laminate:
     """``laminate`` with every ply angle increased by ``angle`` [rad]; ``done`` holds the
-    laminates and plies already rotated (a wing repeats them from segment to segment)."""
-    if laminate not in done:
+    laminates and plies already rotated, by identity (a wing repeats them from segment to
+    segment; by value, hashing them cost more than rotating)."""
+    if id(laminate) not in done:
         for p in laminate:
-            if p not in done:
-                done[p] = replace(p, angle=p.angle + angle)
-        done[laminate] = tuple(done[p] for p in laminate)
-    return done[laminate]
+            if id(p) not in done:
+                done[id(p)] = replace(p, angle=p.angle + angle)
+        done[id(laminate)] = tuple(done[id(p)] for p in laminate)
+    return done[id(laminate)]
 
 
 def rotate_plies(wing: Wing, angle_rad: float) -> Wing:
     """``wing`` with every ply of every cover (box top and bottom, plate laminates) rotated by
     ``angle_rad``; beam sections are untouched. Rotating by 0 returns equal plies."""
     segments = []
-    done: dict = {}
+    done: dict[int, Any] = {}
     for seg in wing.segments:
         sec = seg.section
         if isinstance(sec, BoxSection):
