@@ -6,7 +6,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from solver import AnalysisOptions, Damage, analysis_json
+from solver import AnalysisOptions, Damage, PlyRotation, Stages, analysis_json
 from solver.model import SKINS, element_sections, laminates
 from solver.analysis import analyze
 from solver.io.wingfile import load_wing
@@ -180,3 +180,42 @@ def test_vg_and_pk_agree_on_a_laminated_plate():
     pk = analyze(w, AnalysisOptions(method="pk")).flutter
     assert pk.speed_m_s == pytest.approx(vg.speed_m_s, rel=1e-5)
     assert pk.mode == vg.mode
+
+
+def test_a_half_its_middle_set_leaves_clear_gets_no_quarter_point():
+    """An unclear V-g interval is followed through its middle set, and through a quarter point
+    only in a half that still is unclear: a quarter point in a half the middle set leaves
+    clear would change no match (the default wing at orientations whose modes veer)."""
+    wing = load_wing(find_sample("builtup_fsw"))
+    found = Stages().analyze_many([PlyRotation().wing_at(wing, math.radians(a))
+                                   for a in (0, 45, 90, 112, 150)])
+    p = fl.VgProblem(np.array([a.modes.frequencies_rad_s for a in found]),
+                     fl.ForceBatch([a.forces for a in found]),
+                     np.array([a.wing.flow.density for a in found]),
+                     np.array([a.b_ref for a in found]),
+                     np.array([a.wing.analysis.max_speed for a in found]), np.zeros(len(found)))
+    d = np.arange(len(found))
+    k = np.array([fl.reduced_frequency_grid(p.omega[n], p.b_ref[n], p.v_max[n]) for n in d])
+    lam, vec = p.eig(d, k)
+    where = np.nonzero(fl._unclear(p, d, k[:, :-1], lam[:, :-1], fl._correlations(vec)))
+    checked = 0
+    for sub in fl._between(p, k, lam, vec, *where):
+        quarters = np.geomspace(k[sub.design, sub.index], k[sub.design, sub.index + 1], 5,
+                                axis=1)[:, 1:-1]                     # ¼, ½, ¾ of each interval
+        assert np.all(np.isin(sub.k, quarters))
+        if sub.k.shape[1] != 2:
+            continue
+        missing = np.array([[q for q in row if q not in kept][0]
+                            for row, kept in zip(quarters, sub.k)])[:, None]
+        lam_q, vec_q = p.eig(sub.design, missing)
+        early = missing[:, 0] > sub.k[:, 0]           # k falls: the missing one comes first
+        full = fl._SubSets(sub.design, sub.index, quarters,
+                           np.where(early[:, None, None],
+                                    np.concatenate([lam_q, sub.lam], axis=1),
+                                    np.concatenate([sub.lam, lam_q], axis=1)),
+                           np.where(early[:, None, None, None],
+                                    np.concatenate([vec_q, sub.vec], axis=1),
+                                    np.concatenate([sub.vec, vec_q], axis=1)))
+        np.testing.assert_array_equal(fl._through(vec, full)[0], fl._through(vec, sub)[0])
+        checked += len(sub.design)
+    assert checked >= 5                    # intervals with one half clear, one not: measured 10
