@@ -72,8 +72,8 @@ def dask_setup(worker) -> None:
     from solver.threads import limit_blas_threads
 
     limit_blas_threads()
-    aero.model_names()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    aero.model_names()
     logging.disable(logging.ERROR)
 
 

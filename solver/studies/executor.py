@@ -90,8 +90,8 @@ def _here(task, chunk):
 
 def _context():
     """A fresh-interpreter start method (forkserver where there is one); the server preloads
-    the study module and the aerodynamic models once (importing the models in each worker's
-    first task cost it 0.1 s, measured)."""
+    the study module and the aerodynamic models once (imported in each worker's first task, they
+    made it ≈ 0.07 s slower, measured)."""
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(["solver.studies.study", *aero.model_modules()])
@@ -148,10 +148,12 @@ def _watch_parent(pid: int, started: str | None) -> None:
 
 
 def _worker_start(parent: int, started: str | None) -> None:
-    """Each worker: one BLAS thread, Ctrl-C left to the parent (which stops the pool), and a
-    watchdog on the parent."""
+    """Each worker: one BLAS thread, Ctrl-C left to the parent (which stops the pool), a
+    watchdog on the parent, and the aerodynamic models imported (by the fork server's preload
+    where there is one, else here) before the first task."""
     limit_blas_threads()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    aero.model_names()
     threading.Thread(target=_watch_parent, args=(parent, started), daemon=True,
                      name="wingviz-parent-watch").start()
 
