@@ -91,7 +91,7 @@ def _here(task, chunk):
 def _context():
     """A fresh-interpreter start method (forkserver where there is one); the server preloads
     the study module and the aerodynamic models once (imported in each worker's first task, they
-    made it ≈ 0.07 s slower, measured)."""
+    took it 0.04–0.05 s, measured)."""
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(["solver.studies.study", *aero.model_modules()])
