@@ -296,14 +296,17 @@ def _between(p: VgProblem, k: np.ndarray, lam: np.ndarray, vec: np.ndarray, d: n
     one = np.flatnonzero(unclear.sum(axis=1) == 1)
     if len(one):
         early = unclear[one, 0]                                   # its first half unclear
-        q_lam, q_vec = p.eig(d[one], ks[one, np.where(early, 0, 2)][:, None])
-        m_lam, m_vec = mid_lam[one], mid_vec[one]
-        groups.append(_SubSets(
-            d[one], i[one], np.where(early[:, None], ks[one, :2], ks[one, 1:]),
-            np.where(early[:, None, None], np.concatenate([q_lam, m_lam], axis=1),
-                     np.concatenate([m_lam, q_lam], axis=1)),
-            np.where(early[:, None, None, None], np.concatenate([q_vec, m_vec], axis=1),
-                     np.concatenate([m_vec, q_vec], axis=1))))
+        q_k = ks[one, np.where(early, 0, 2)][:, None]
+        q_lam, q_vec = p.eig(d[one], q_k)
+
+        def in_order(q, mid):
+            """The quarter's and the middle's (c, 1, ...) side by side, in ln k order."""
+            first = early.reshape((-1,) + (1,) * (q.ndim - 1))
+            return np.where(first, np.concatenate([q, mid], axis=1),
+                            np.concatenate([mid, q], axis=1))
+
+        groups.append(_SubSets(d[one], i[one], in_order(q_k, ks[one, 1:2]),
+                               in_order(q_lam, mid_lam[one]), in_order(q_vec, mid_vec[one])))
     both = np.flatnonzero(unclear.all(axis=1))
     if len(both):
         q_lam, q_vec = p.eig(d[both], ks[both][:, [0, 2]])
