@@ -22,7 +22,7 @@ from typing import Any
 
 import distributed
 
-from solver.studies.executor import Failed, start_fork_server_deaf_to_ctrl_c, stops_held
+from solver.studies.executor import Failed, runs, start_fork_server_deaf_to_ctrl_c, stops_held
 
 RETRIES = 2
 """How many times Dask reruns a chunk that raised or whose worker was lost."""
@@ -103,8 +103,8 @@ class DaskExecutor:
         return max(1, sum(self.client.nthreads().values()))
 
     def chunks(self, values: Sequence[float]) -> list[list[float]]:
-        size = max(1, min(MAX_CHUNK, math.ceil(len(values) / (TASKS_PER_WORKER * self.threads))))
-        return [list(values[i:i + size]) for i in range(0, len(values), size)]
+        per_task = math.ceil(len(values) / (TASKS_PER_WORKER * self.threads))
+        return runs(values, min(MAX_CHUNK, per_task))
 
     def map(self, task, chunks, finished):
         if not chunks:

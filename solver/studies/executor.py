@@ -11,6 +11,7 @@ was lost) gives a :class:`Failed` in place of its result: the other chunks go on
 from __future__ import annotations
 
 import contextlib
+import itertools
 import math
 import multiprocessing
 import os
@@ -23,7 +24,7 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 from solver import aero
-from solver.threads import limit_blas_threads
+from solver.threads import limit_blas_threads, one_blas_thread_children
 
 PARENT_POLL = 0.5
 """How often [s] a worker checks that the process that started it still runs."""
@@ -61,16 +62,27 @@ class Executor(Protocol):
         ...
 
 
+def runs(values: Sequence[float], most: int) -> list[list[float]]:
+    """``values`` in as few runs of consecutive values as hold at most ``most`` each, their
+    sizes differing by one at most: 181 values at most 12 are 5 runs of 12 and 11 of 11,
+    not 15 of 12 and one of 1 (a worker that draws that one idles while the other finishes
+    a whole run, 0.08 s of the rotation study's 1 s on 2 workers, measured)."""
+    count = math.ceil(len(values) / max(1, most))
+    sizes = [len(values) // count + (i < len(values) % count) for i in range(count)]
+    return [list(values[end - size:end]) for size, end in zip(sizes, itertools.accumulate(sizes))]
+
+
 SERIAL_CHUNK = 16
-"""Values per chunk in this process: each chunk is analysed as one batch (the designs' flutter
-problems solved together), progress after each."""
+"""The most values per chunk in this process: each chunk is analysed as one batch (the
+designs' flutter problems solved together), progress after each."""
 
 
 class Serial:
-    """Every chunk in this process, runs of :data:`SERIAL_CHUNK` consecutive values."""
+    """Every chunk in this process: even runs of at most :data:`SERIAL_CHUNK` consecutive
+    values (:func:`runs`)."""
 
     def chunks(self, values: Sequence[float]) -> list[list[float]]:
-        return [list(values[i:i + SERIAL_CHUNK]) for i in range(0, len(values), SERIAL_CHUNK)]
+        return runs(values, SERIAL_CHUNK)
 
     def map(self, task, chunks, finished):
         out = []
@@ -105,13 +117,17 @@ def start_fork_server_deaf_to_ctrl_c() -> None:
     at the terminal (sent to the whole process group) never stops one half started, with a
     traceback of its imports, and reaches only this process. Blocked, not ignored, and in
     this thread only: a Ctrl-C meanwhile is this process's as ever, not lost. The resource
-    tracker is started first: starting, it unblocks SIGINT in the thread that starts it."""
+    tracker is started first: starting, it unblocks SIGINT in the thread that starts it.
+    The server loads its BLAS with one thread (:func:`one_blas_thread_children`), and so
+    do the workers it forks (Dask's too: they take their environment from it, not from
+    their nanny)."""
     from multiprocessing import forkserver, resource_tracker
 
     resource_tracker.ensure_running()
     before = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
-        forkserver.ensure_running()
+        with one_blas_thread_children():
+            forkserver.ensure_running()
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, before)
 
@@ -170,8 +186,7 @@ class LocalProcesses:
         self.workers = workers
 
     def chunks(self, values: Sequence[float]) -> list[list[float]]:
-        size = max(1, math.ceil(len(values) / (8 * self.workers)))
-        return [list(values[i:i + size]) for i in range(0, len(values), size)]
+        return runs(values, math.ceil(len(values) / (8 * self.workers)))
 
     def map(self, task, chunks, finished):
         results: list[Any | None] = [None] * len(chunks)
@@ -184,7 +199,9 @@ class LocalProcesses:
         with ProcessPoolExecutor(max_workers=workers, mp_context=context,
                                  initializer=_worker_start, initargs=(me, _start_time(me))) as pool:
             try:
-                with stops_held():     # the submissions start the workers: never cut half-way
+                # the submissions start the workers (spawned ones with one BLAS thread,
+                # forked ones have the fork server's): never cut half-way
+                with stops_held(), one_blas_thread_children():
                     pending = {pool.submit(task, c): i for i, c in enumerate(chunks)}
                 while pending:
                     done, _ = wait(pending, return_when=FIRST_COMPLETED)

@@ -21,6 +21,7 @@ pytest.importorskip("distributed")
 
 import cloudpickle  # noqa: E402  (a dependency of distributed)
 import failing_study  # noqa: E402  (tests/: on the path, tests/conftest.py)
+from where_task import native_threads  # noqa: E402
 
 from solver import DamageLevel, DamageSite, PlyRotation, load_wing, run_study, study_json  # noqa: E402
 from solver.studies.executor import LocalProcesses  # noqa: E402
@@ -128,6 +129,16 @@ def test_the_chunks_are_several_per_worker_the_task_scattered_once_results_strea
     assert events == [{"broadcast": True, "hash": False}]       # one scatter, to every worker
     assert len(seen) == len(chunks) and seen == sorted(seen)    # streamed: one step a chunk
     assert seen[-1] == len(ROTATIONS)
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/task"), reason="needs /proc")
+def test_the_workers_run_no_blas_thread_of_their_own(dask):
+    """Forked from our fork server, they load their BLAS with one thread (see
+    tests/unit/test_executor_threads.py): none of a worker's threads is one Python did
+    not start."""
+    _two_workers(dask.client)
+    seen = dask.client.run(native_threads, [0.0])
+    assert len(seen) == 2 and all(out[0][1] == 0 for out in seen.values())
 
 
 def test_a_worker_killed_mid_study_still_gives_the_full_identical_result(dask, wing, local_results):

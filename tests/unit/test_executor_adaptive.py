@@ -64,3 +64,18 @@ def test_a_failed_chunk_is_reported_for_itself_in_either_phase(monkeypatch, bad)
     failed = [i for i, r in enumerate(out) if isinstance(r, Failed)]
     assert failed == [next(i for i, c in enumerate(chunks) if bad in c)]
     assert out[failed[0]] == Failed(f"ArithmeticError: cannot do {bad}")
+
+
+@pytest.mark.parametrize("count", [0, 1, 7, 16, 17, 181])
+def test_chunks_are_even_runs_of_the_values_in_order(count):
+    """As few chunks as the most a chunk may hold allows, their sizes differing by one at
+    most, so no worker is left with a stub to wait on at the end."""
+    values = [float(v) for v in range(count)]
+    for executor, most in ((ex.Serial(), ex.SERIAL_CHUNK),
+                           (ex.LocalProcesses(2), -(-count // 16)), (Adaptive(2), -(-count // 16))):
+        chunks = executor.chunks(values)
+        sizes = [len(c) for c in chunks]
+        assert [v for c in chunks for v in c] == values
+        assert len(chunks) == (-(-count // most) if count else 0)
+        assert not sizes or (max(sizes) <= most and max(sizes) - min(sizes) <= 1)
+    assert [len(c) for c in ex.LocalProcesses(2).chunks(list(range(181)))] == [12] * 5 + [11] * 11

@@ -173,13 +173,15 @@ def test_parallel_runs_match_the_serial_run_in_order(ud_box):
 
 
 def test_serial_progress_counts_every_chunk(ud_box):
-    """In this process the points run in batches of SERIAL_CHUNK: progress after each."""
+    """In this process the points run in even batches of at most SERIAL_CHUNK: progress
+    after each."""
     from solver.studies.executor import SERIAL_CHUNK
 
     calls = []
     values = [0.01 * i for i in range(SERIAL_CHUNK + 3)]
     run_study(ud_box, PlyRotation(), values, progress=lambda d, t: calls.append((d, t)))
-    assert calls == [(SERIAL_CHUNK, len(values)), (len(values), len(values))]
+    first = (SERIAL_CHUNK + 4) // 2
+    assert calls == [(first, len(values)), (len(values), len(values))]
 
 
 def test_bad_studies_fail_before_any_work(ud_box, monkeypatch):
