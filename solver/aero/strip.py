@@ -190,8 +190,11 @@ def _generalized(R: np.ndarray, T: np.ndarray, x: np.ndarray) -> np.ndarray:
     c, ns, m2, _ = R.shape
     m, p = m2 // 2, x.shape[-1]
     loads = (R @ x).reshape(c, 2 * ns, m * p)                          # (c, 2 ns, m p)
-    Q = (T.astype(loads.dtype) @ loads).reshape(c, m, m, p)
-    return np.moveaxis(Q, 3, 1)
+    if np.iscomplexobj(loads):        # the real T on the loads' real and imaginary parts
+        Q = (T @ loads.view(float)).view(complex)                          # (c, m, m p)
+    else:
+        Q = T @ loads
+    return np.moveaxis(Q.reshape(c, m, m, p), 3, 1)
 
 
 @dataclass(frozen=True)
