@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import threading
 from collections.abc import Iterator
 
 from threadpoolctl import threadpool_limits
@@ -19,6 +20,11 @@ def limit_blas_threads() -> None:
     threadpool_limits(limits=1, user_api="blas")
 
 
+_ENVIRON = threading.RLock()
+"""Held while the environment is changed: two threads starting workers at once would
+otherwise restore each other's change."""
+
+
 @contextlib.contextmanager
 def one_blas_thread_children() -> Iterator[None]:
     """Processes started meanwhile load their BLAS with one thread (:data:`ONE_THREAD_ENVIRON`
@@ -26,13 +32,14 @@ def one_blas_thread_children() -> Iterator[None]:
     after loading, an OpenBLAS has already started its threads, and in a fresh worker they
     spun on the other core through its first task (measured: 0.03–0.04 s of CPU each, two
     BLAS libraries, numpy's and scipy's: the first task took 0.20 s against 0.14 s)."""
-    before = {name: os.environ.get(name) for name in ONE_THREAD_ENVIRON}
-    os.environ.update(dict.fromkeys(ONE_THREAD_ENVIRON, "1"))
-    try:
-        yield
-    finally:
-        for name, value in before.items():
-            if value is None:
-                os.environ.pop(name, None)
-            else:
-                os.environ[name] = value
+    with _ENVIRON:
+        before = {name: os.environ.get(name) for name in ONE_THREAD_ENVIRON}
+        os.environ.update(dict.fromkeys(ONE_THREAD_ENVIRON, "1"))
+        try:
+            yield
+        finally:
+            for name, value in before.items():
+                if value is None:
+                    os.environ.pop(name, None)
+                else:
+                    os.environ[name] = value

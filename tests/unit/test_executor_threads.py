@@ -38,3 +38,30 @@ def test_the_environment_is_restored_after_the_children_start(monkeypatch):
         assert all(os.environ[name] == "1" for name in ONE_THREAD_ENVIRON)
     assert os.environ[ONE_THREAD_ENVIRON[0]] == "3"
     assert not any(name in os.environ for name in ONE_THREAD_ENVIRON[1:])
+
+
+def test_two_threads_starting_workers_at_once_restore_the_environment(monkeypatch):
+    """The second waits for the first: had it entered while the first was inside, it would
+    restore the first's "1" after the first had restored the user's environment."""
+    import threading
+    import time
+
+    for name in ONE_THREAD_ENVIRON:
+        monkeypatch.delenv(name, raising=False)
+    inside, second = threading.Event(), threading.Event()
+
+    def first():
+        with one_blas_thread_children():
+            inside.set()
+            second.wait()
+            time.sleep(0.1)                     # leaves while the second would be inside
+
+    t = threading.Thread(target=first)
+    t.start()
+    inside.wait()
+    second.set()
+    with one_blas_thread_children():
+        assert os.environ[ONE_THREAD_ENVIRON[0]] == "1"
+        time.sleep(0.3)
+    t.join()
+    assert not any(name in os.environ for name in ONE_THREAD_ENVIRON)
