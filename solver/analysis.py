@@ -372,8 +372,8 @@ class Stages:
     rebuilt only when they change. ``size``: how many values of each stage are kept."""
 
     def __init__(self, size: int = 2):
-        self._memo: dict[str, Kept[object]] = {name: Kept(size) for name in
-                      ("structure", "modes", "geometry", "operator", "forces")}
+        self._memo: dict[str, Kept[object]] = {
+            name: Kept(size) for name in ("structure", "modes", "geometry", "operator", "forces")}
 
     def _get(self, stage: str, key: Hashable, build: Callable[[], object]):
         return self._memo[stage].get(key, build)
