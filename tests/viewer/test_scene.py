@@ -50,6 +50,17 @@ def test_binds_loopback_by_default(scene):
     assert viewer.url.startswith("http://127.0.0.1:")
 
 
+def test_the_page_renders_at_full_resolution_however_slow_its_frames(scene):
+    """viser lowers a slow page's resolution (to 0.875 or 0.75 of a device pixel): renders
+    taken before and after such a drop differed by a pixel at every edge. The pinned page
+    keeps its canvas buffer at its CSS size."""
+    _, page, _ = scene
+    assert page.url.endswith("?fixedDpr=1")
+    sizes = page.evaluate("[...document.querySelectorAll('canvas')].filter(c => c.width)"
+                          ".map(c => [c.width, c.height, c.clientWidth, c.clientHeight])")
+    assert sizes and all(w == cw and h == ch for w, h, cw, ch in sizes)
+
+
 def test_top_covers_visible_where_the_camera_projects_them(scene):
     viewer, _, client = scene
     viewer.set_cutaway("off")

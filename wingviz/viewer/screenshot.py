@@ -32,6 +32,10 @@ _MARGIN = 0.06
 """Rows kept above and below the wing when cropping, as a fraction of the image width."""
 _ROOM = 160
 """Rows [px] a cropped image keeps at least, for the title and the legend."""
+_FIXED_DPR = "/?fixedDpr=1"
+"""viser's page otherwise lowers its canvas resolution to 0.875 or 0.75 when frames are
+slow (software WebGL on a busy machine): a render then comes from a coarser buffer, its
+edges a pixel off the same render taken at full resolution."""
 
 
 @contextlib.contextmanager
@@ -50,7 +54,9 @@ def browser() -> Iterator[object]:
 def connect(viewer: WingViewer, browser_, *, width: int, height: int,
             timeout: float = 30.0):
     """Open ``viewer`` in a new page of ``browser_`` (viewport ``width`` x ``height`` px);
-    returns (page, client handle). The page is closed again if no client arrives."""
+    returns (page, client handle). The page renders at one device pixel per pixel, so a
+    render does not depend on how busy the machine is; it is closed again if no client
+    arrives."""
     arrived = threading.Event()
     known = set(viewer.server.get_clients())
     found: list = []
@@ -63,7 +69,7 @@ def connect(viewer: WingViewer, browser_, *, width: int, height: int,
     viewer.server.on_client_connect(on_connect)
     page = browser_.new_page(viewport={"width": width, "height": height})
     try:
-        page.goto(viewer.url)
+        page.goto(viewer.url + _FIXED_DPR)
         if not arrived.wait(timeout):
             raise TimeoutError(f"no browser connected to {viewer.url} within {timeout:g} s")
     except BaseException:
