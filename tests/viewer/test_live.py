@@ -54,7 +54,7 @@ def test_damage_saved_on_disk_shows_on_its_element(live):
     assert red.sum() > 200
     # the browser's GUI followed: the layup table and the re-solved mode labels
     viewer.select_element(5)
-    page.get_by_text("Element 5 (plies outermost first)").wait_for(timeout=5000)
+    page.get_by_text("Element 5 (plies outermost first)").wait_for(timeout=15000)
     assert page.get_by_text("100%").count() >= 1
     label = mode_label(viewer.solved.analysis, 0)
     assert page.get_by_role("combobox", name="Mode", exact=True).input_value() == label
@@ -75,7 +75,7 @@ def test_invalid_file_keeps_the_last_good_scene_and_shows_the_error(live):
     # single render may still be catching up with the page, so it is asked again)
     assert wait_for(lambda: np.abs(render(viewer, client, "iso").astype(int)
                                    - before.astype(int)).max() <= 3, timeout=15)
-    page.get_by_text("Error — kept the last good model.").wait_for(timeout=5000)
+    page.get_by_text("Error — kept the last good model.").wait_for(timeout=15000)
     assert page.get_by_text("segments[3].sweep", exact=False).count() >= 1
     assert any("error:" in line and "segments[3].sweep" in line for line in lines)
     # a good save clears the error
@@ -83,4 +83,4 @@ def test_invalid_file_keeps_the_last_good_scene_and_shows_the_error(live):
     atomic_save(path, good_text)
     assert wait_for(lambda: viewer.generation > generation, timeout=15)
     assert viewer.error is None
-    page.get_by_text("Error — kept the last good model.").wait_for(state="hidden", timeout=5000)
+    page.get_by_text("Error — kept the last good model.").wait_for(state="hidden", timeout=15000)

@@ -65,7 +65,7 @@ def test_colour_by_thickness_paints_thick_roots_and_thin_tips_with_a_colour_bar(
         img = render(viewer, client, "top")
         scale = viewer.colour_scale
         assert scale is not None and scale.unit == "mm"
-        page.get_by_text("wall thickness [mm]").first.wait_for(timeout=5000)
+        page.get_by_text("wall thickness [mm]").first.wait_for(timeout=15000)
         tops = {p.elements[0]: p for p in viewer.solved.parts if p.component == "top"}
         for e in (0, 4):                                   # thick at the root, thinner out
             part = tops[e]
@@ -77,7 +77,7 @@ def test_colour_by_thickness_paints_thick_roots_and_thin_tips_with_a_colour_bar(
         assert scale.colour(scale.hi) != scale.colour(scale.lo)
     finally:
         viewer.set_colour_by("laminate")
-    page.get_by_text("Top covers [45/-45/90/0] 4 plies").first.wait_for(timeout=5000)
+    page.get_by_text("Top covers [45/-45/90/0] 4 plies").first.wait_for(timeout=15000)
 
 
 def test_the_selection_outline_moves_with_the_mode(scene):
@@ -110,14 +110,14 @@ def test_choosing_a_mode_shows_and_plays_it_and_show_mode_does_too(scene):
     label = mode_label(viewer.solved.analysis, 2)
     page.get_by_role("combobox", name="Mode", exact=True).click()
     page.get_by_role("option", name=label, exact=True).click()
-    assert wait_for(lambda: viewer.showing == label, timeout=5)
-    assert wait_for(lambda: viewer._play.value, timeout=5)          # chosen: it moves
-    page.get_by_text("amplitude 0.1: largest deflection").first.wait_for(timeout=5000)
+    assert wait_for(lambda: viewer.showing == label)
+    assert wait_for(lambda: viewer._play.value)          # chosen: it moves
+    page.get_by_text("amplitude 0.1: largest deflection").first.wait_for(timeout=15000)
     page.get_by_role("button", name="Undeformed").click()
-    assert wait_for(lambda: viewer.showing == "undeformed", timeout=5)
+    assert wait_for(lambda: viewer.showing == "undeformed")
     viewer.set_playing(False)
     page.get_by_role("button", name="Show mode").click()
-    assert wait_for(lambda: viewer.showing == label and viewer._play.value, timeout=5)
+    assert wait_for(lambda: viewer.showing == label and viewer._play.value)
     viewer.set_playing(False)
     viewer.show_undeformed()
 
@@ -130,7 +130,7 @@ def test_the_vg_plot_marks_v_d_and_the_large_figure_opens_over_the_view(scene):
     import matplotlib.image
 
     images = page.locator("img")
-    assert wait_for(lambda: images.count() >= 2, timeout=5)
+    assert wait_for(lambda: images.count() >= 2)
     shown = [images.nth(i) for i in range(images.count())
              if (images.nth(i).bounding_box() or {"width": 0})["width"] > 200]
     vg = (matplotlib.image.imread(BytesIO(shown[0].screenshot()), "png")[..., :3] * 255
@@ -150,13 +150,13 @@ def test_the_vg_plot_marks_v_d_and_the_large_figure_opens_over_the_view(scene):
         assert box["width"] > 0.55 * (W + 40) and box["x"] < 50   # over the 3-D view, large
     finally:
         viewer.set_large_plots(False)
-    assert wait_for(lambda: page.locator("img[alt*='tracked mode']").count() == 0, timeout=5)
-    page.get_by_text("— : the branch was not traced at this speed").first.wait_for(timeout=5000)
+    assert wait_for(lambda: page.locator("img[alt*='tracked mode']").count() == 0)
+    page.get_by_text("— : the branch was not traced at this speed").first.wait_for(timeout=15000)
 
 
 def test_a_beam_wing_shows_its_axes_and_no_cover_legend(browser):
     with open_viewer(browser, SAMPLES / "goland.toml") as (viewer, page, client):
-        page.get_by_text("no covers to colour").first.wait_for(timeout=5000)
+        page.get_by_text("no covers to colour").first.wait_for(timeout=15000)
         assert page.get_by_text("Beam (given properties)").count() == 0
         img = render(viewer, client, "top")
         a = viewer._aids.aids

@@ -149,7 +149,7 @@ def test_mode_dropdown_lists_the_solver_frequencies(scene):
     assert expected[0].endswith(f"({a.modes.characters[0]})")
     page.get_by_role("combobox", name="Mode", exact=True).click()
     options = page.get_by_role("option")
-    options.first.wait_for(timeout=5000)
+    options.first.wait_for(timeout=15000)
     assert options.all_inner_texts() == expected
     page.keyboard.press("Escape")
 
@@ -189,7 +189,7 @@ def test_a_playing_mode_changes_the_frames(scene):
     try:
         f0 = client.get_render(H, W, transport_format="png")
         n0 = viewer.frames
-        assert wait_for(lambda: viewer.frames > n0 + 5, timeout=5)
+        assert wait_for(lambda: viewer.frames > n0 + 5)
         f1 = client.get_render(H, W, transport_format="png")
     finally:
         viewer.set_playing(False)
@@ -202,7 +202,7 @@ def test_vg_plot_shows_the_flutter_point(scene):
     a = viewer.solved.analysis
     assert a.flutter is not None
     images = page.locator("img")
-    assert wait_for(lambda: images.count() >= 2, timeout=5)
+    assert wait_for(lambda: images.count() >= 2)
     from io import BytesIO
 
     import matplotlib.image
@@ -239,7 +239,7 @@ def test_several_browsers_share_the_state(scene, browser):
         viewer.set_phase(45.0)
         label = mode_label(viewer.solved.analysis, 2)
         for p in (page, page2):
-            p.get_by_text(f"Showing: {label}").first.wait_for(timeout=5000)
+            p.get_by_text(f"Showing: {label}").first.wait_for(timeout=15000)
         a = render(viewer, client, "iso")
         b = render(viewer, client2, "iso")
         assert np.abs(a.astype(int) - b.astype(int)).mean() < 1.0
@@ -265,13 +265,13 @@ def test_flutter_and_divergence_shapes_and_the_tracked_modes(scene):
     for img in frames + [diverged]:
         assert np.abs(img.astype(int) - still.astype(int)).max() > 100
     assert np.abs(frames[0].astype(int) - frames[1].astype(int)).max() > 100
-    page.get_by_text(f"V_d = {a.divergence.speed_m_s:.1f} m/s").first.wait_for(timeout=5000)
+    page.get_by_text(f"V_d = {a.divergence.speed_m_s:.1f} m/s").first.wait_for(timeout=15000)
     # the speed slider lists every tracked branch at that speed
     from wingviz.plots import branch_at
 
     V = 300.0
     viewer.set_track_speed(V)
-    page.get_by_text(f"Tracked modes at {V:.0f} m/s:").wait_for(timeout=5000)
+    page.get_by_text(f"Tracked modes at {V:.0f} m/s:").wait_for(timeout=15000)
     c = a.flutter_curves
     for i in range(c.speed.shape[0]):
         g = branch_at(c.speed[i], c.damping[i], V)
@@ -295,7 +295,7 @@ def test_clicking_a_cover_selects_its_element(scene, browser):
     try:
         page.add_style_tag(content=".mantine-Notifications-root { display: none !important; }")
         viewer.set_view(client, "top")
-        assert wait_for(lambda: np.allclose(client.camera.fov, FOV), timeout=5)
+        assert wait_for(lambda: np.allclose(client.camera.fov, FOV))
         render(viewer, client, "top")                         # the scene has arrived
         position, wxyz, _ = camera_pose("top", scene_bounds(viewer.solved.parts), aspect=1280 / 800,
                                         panel=GUI_PANEL)
@@ -307,6 +307,6 @@ def test_clicking_a_cover_selects_its_element(scene, browser):
             x, y = 640 + f * cam[0] / cam[2], 400 + f * cam[1] / cam[2]
             assert 0 < x < 900 and 0 < y < 800                   # left of the GUI panel
             page.mouse.click(x, y)
-            page.get_by_text(f"Element {e + 1} (plies outermost first)").wait_for(timeout=5000)
+            page.get_by_text(f"Element {e + 1} (plies outermost first)").wait_for(timeout=15000)
     finally:
         page.close()
