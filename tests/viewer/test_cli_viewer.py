@@ -39,6 +39,23 @@ def test_serve_prints_a_loopback_url_and_stops_on_ctrl_c():
     assert "Traceback" not in err
 
 
+def test_serve_stops_cleanly_on_a_ctrl_c_the_moment_its_url_is_printed():
+    """A user may press Ctrl-C as soon as the line appears: before, one sent then reached the
+    command before it was listening for it, and it ended with exit 130 (14 of 20 tries)."""
+    for _ in range(3):
+        proc = subprocess.Popen([sys.executable, "-m", "wingviz", "serve", "--port", "0"],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            assert "http://127.0.0.1:" in proc.stdout.readline()
+            proc.send_signal(signal.SIGINT)
+            _, err = proc.communicate(timeout=60)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+        assert proc.returncode == 0 and "wingviz: stopping" in err
+        assert "Traceback" not in err
+
+
 def test_serve_refuses_a_bad_file_with_exit_2(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('name = "x"\n[[segments]]\nlength = -1.0\nelements = 2\nchord = 1.0\n'

@@ -46,15 +46,16 @@ def serve(
     tmap = _tolerance_first(model, path, workers) if tolerance else None
     viewer = WingViewer(path, host=host, port=port, allow_origins=allow_origin,
                         log=lambda msg: say(msg, err=True))
-    if tmap is not None:
-        if viewer.solved.wing == model:  # the file did not change meanwhile
-            viewer.set_tolerance(tmap)
-        viewer.set_colour_by("tolerance")
-    warning = exposure_warning(host, path, viewer.server.get_port())
-    if warning:
-        say(warning, err=True)
-    say(f"wingviz: serving {path} at {viewer.url} (Ctrl-C to stop)")
+    # from here on a Ctrl-C stops the viewer cleanly, one sent the moment its URL is out too
     try:
+        if tmap is not None:
+            if viewer.solved.wing == model:  # the file did not change meanwhile
+                viewer.set_tolerance(tmap)
+            viewer.set_colour_by("tolerance")
+        warning = exposure_warning(host, path, viewer.server.get_port())
+        if warning:
+            say(warning, err=True)
+        say(f"wingviz: serving {path} at {viewer.url} (Ctrl-C to stop)")
         while True:
             time.sleep(0.5)
     except KeyboardInterrupt:
